@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <thread>
 
 #include <Eigen/Geometry>
@@ -309,6 +310,74 @@ std::vector<double> HorizontalErrors(const sim::ReceiverRun& run,
   return errors;
 }
 
+namespace {
+
+// The horizontal variance (m^2) that the noise sigmas of the used satellites give the
+// solution through its weighted least squares (ExpectedHorizontalErrors).
+double NoiseHorizontalVariance_m2(const gnss::SppSolution& s,
+                                  const std::map<gnss::SatId, double>& noise_sigma_m) {
+  std::array<int, gnss::kNumConstellations> clock_column;
+  clock_column.fill(-1);
+  int columns = 3;
+  std::vector<const gnss::SatelliteResult*> used;
+  for (const gnss::SatelliteResult& r : s.satellites) {
+    if (r.use != gnss::MeasurementUse::kUsed) continue;
+    used.push_back(&r);
+    int& c = clock_column[static_cast<std::size_t>(gnss::Index(r.sat.constellation))];
+    if (c < 0) c = columns++;
+  }
+  const int n = static_cast<int>(used.size());
+  if (n < columns) return 0.0;
+  Eigen::MatrixXd h = Eigen::MatrixXd::Zero(n, columns);
+  Eigen::VectorXd w(n), noise_var(n);
+  for (int i = 0; i < n; ++i) {
+    const gnss::SatelliteResult& r = *used[static_cast<std::size_t>(i)];
+    const double ce = std::cos(r.azel.elevation_rad);
+    h.row(i).head<3>() << -ce * std::sin(r.azel.azimuth_rad), -ce * std::cos(r.azel.azimuth_rad),
+        -std::sin(r.azel.elevation_rad);
+    h(i, clock_column[static_cast<std::size_t>(gnss::Index(r.sat.constellation))]) = 1.0;
+    w(i) = r.sigma_m > 0 ? 1.0 / (r.sigma_m * r.sigma_m) : 1.0;
+    const auto it = noise_sigma_m.find(r.sat);
+    const double sigma = it == noise_sigma_m.end() ? 0.0 : it->second;
+    noise_var(i) = sigma * sigma;
+  }
+  const Eigen::MatrixXd htw = h.transpose() * w.asDiagonal();
+  const Eigen::LDLT<Eigen::MatrixXd> normal(htw * h);
+  if (normal.info() != Eigen::Success) return 0.0;
+  const Eigen::MatrixXd g = normal.solve(htw);  // columns x n
+  const Eigen::MatrixXd cov = g * noise_var.asDiagonal() * g.transpose();
+  return std::max(0.0, cov(0, 0) + cov(1, 1));
+}
+
+}  // namespace
+
+std::vector<double> ExpectedHorizontalErrors(const sim::ReceiverRun& run,
+                                             const gnss::NavData& nav,
+                                             const gnss::SppSolver& solver,
+                                             const Eigen::Vector3d& truth_ecef) {
+  const std::vector<gnss::SppSolution> solutions = gnss::SolveObservations(
+      solver, run.obs, nav, gnss::SignalPreferences::SingleFrequencyDefaults());
+  // The noise sigma of every tracked satellite, per epoch (labels are epoch by epoch).
+  std::vector<std::map<gnss::SatId, double>> sigmas(solutions.size());
+  for (const sim::SatelliteLabel& l : run.labels) {
+    if (l.tracked && l.epoch < sigmas.size()) sigmas[l.epoch][l.sat] = l.code_noise_sigma_m;
+  }
+  const gnss::LocalEnuFrame truth(gnss::GeodeticFromEcef(truth_ecef));
+  std::vector<double> errors;
+  errors.reserve(solutions.size());
+  for (std::size_t i = 0; i < solutions.size(); ++i) {
+    const gnss::SppSolution& s = solutions[i];
+    if (!gnss::HasPosition(s.status)) {
+      errors.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const Eigen::Vector3d e = truth.EnuFromEcef(s.rx_pos_ecef);
+    errors.push_back(
+        std::sqrt(e.x() * e.x() + e.y() * e.y() + NoiseHorizontalVariance_m2(s, sigmas[i])));
+  }
+  return errors;
+}
+
 ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
                                const gnss::NavData& nav,
                                const sim::CityPropagation& city,
@@ -410,7 +479,9 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
       for (std::size_t k = 0; k < setups.size(); ++k) {
         const sim::ReceiverRun& run = sim.receivers[k];
         ErrorMapPoint& out = map.points[simulated[k]->slot];
-        const std::vector<double> errors = HorizontalErrors(run, nav, solver, truth_ecef[k]);
+        const std::vector<double> errors =
+            options.expected_noise ? ExpectedHorizontalErrors(run, nav, solver, truth_ecef[k])
+                                   : HorizontalErrors(run, nav, solver, truth_ecef[k]);
         double sum_m = 0.0;
         for (const double e : errors) {
           if (std::isnan(e)) continue;

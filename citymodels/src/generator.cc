@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <tuple>
@@ -161,6 +162,10 @@ std::string GeneratorOptions::Validate() const {
       return "GeneratorOptions::open_areas[" + std::to_string(i) + "].radius_m = " +
              fmt(a.radius_m) + ", must be in (0, 1e5] with a finite centre";
     }
+    if (!(a.max_height_m >= 0 && a.max_height_m <= 1.0e4)) {
+      return "GeneratorOptions::open_areas[" + std::to_string(i) + "].max_height_m = " +
+             fmt(a.max_height_m) + ", must be in [0, 1e4]";
+    }
   }
   if (!(scattered_buildings >= 0 && scattered_buildings <= 10000)) {
     return "GeneratorOptions::scattered_buildings = " + std::to_string(scattered_buildings) +
@@ -207,14 +212,17 @@ GeneratorOptions GeneratorPreset(CityPreset preset) {
 
 namespace {
 
-// True when the rectangle comes within an open area's radius of its centre.
-bool InOpenArea(const GeneratorOptions& o, double min_e, double max_e, double min_n, double max_n) {
+// The height cap of the open areas the rectangle comes within the radius of: 0 = no building
+// there, infinity = no area.
+double AreaHeightCap(const GeneratorOptions& o, double min_e, double max_e, double min_n,
+                     double max_n) {
+  double cap_m = std::numeric_limits<double>::infinity();
   for (const GeneratorOptions::OpenArea& a : o.open_areas) {
     const double de = std::max({min_e - a.east_m, 0.0, a.east_m - max_e});
     const double dn = std::max({min_n - a.north_m, 0.0, a.north_m - max_n});
-    if (de * de + dn * dn < a.radius_m * a.radius_m) return true;
+    if (de * de + dn * dn < a.radius_m * a.radius_m) cap_m = std::min(cap_m, a.max_height_m);
   }
-  return false;
+  return cap_m;
 }
 
 }  // namespace
@@ -265,8 +273,9 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
       b.min_north_m = Cm(lot.n.begin + o.setback_m);
       b.max_north_m = Cm(lot.n.end - o.setback_m);
       if (!(b.max_east_m - b.min_east_m >= 1.0 && b.max_north_m - b.min_north_m >= 1.0)) continue;
-      if (InOpenArea(o, b.min_east_m, b.max_east_m, b.min_north_m, b.max_north_m)) continue;
-      b.height_m = DrawHeight(o, height_seed);
+      const double cap_m = AreaHeightCap(o, b.min_east_m, b.max_east_m, b.min_north_m, b.max_north_m);
+      if (cap_m <= 0) continue;
+      b.height_m = std::min(DrawHeight(o, height_seed), cap_m);
       b.facade = u_facade < o.glass_fraction ? Material::kGlass : Material::kConcrete;
       b.name = Name(layout.buildings.size() + 1);
       layout.buildings.push_back(std::move(b));
@@ -284,8 +293,9 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
     b.max_east_m = Cm(ce + side_m / 2);
     b.min_north_m = Cm(cn - side_m / 2);
     b.max_north_m = Cm(cn + side_m / 2);
-    if (InOpenArea(o, b.min_east_m, b.max_east_m, b.min_north_m, b.max_north_m)) continue;
-    b.height_m = DrawHeight(o, height_seed);
+    const double cap_m = AreaHeightCap(o, b.min_east_m, b.max_east_m, b.min_north_m, b.max_north_m);
+    if (cap_m <= 0) continue;
+    b.height_m = std::min(DrawHeight(o, height_seed), cap_m);
     b.facade = Material::kConcrete;
     b.name = Name(layout.buildings.size() + 1);
     layout.buildings.push_back(std::move(b));

@@ -7,6 +7,7 @@
 
 #include "canyon/citymodels/generator.h"
 #include "canyon/citymodels/load.h"
+#include "canyon/citymodels/obj_writer.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/orbit.h"
 #include "canyon/gnss/rinex_nav.h"
@@ -39,7 +40,7 @@ std::optional<citymodels::CityMesh> BuildCity(const Scenario& s,
       const gnss::LocalEnuFrame frame(g.origin);
       for (const CitySpec::OpenArea& a : city.open_areas) {
         const Eigen::Vector3d c = frame.EnuFromEcef(gnss::EcefFromGeodetic(a.centre));
-        g.open_areas.push_back({c.x(), c.y(), a.radius_m});
+        g.open_areas.push_back({c.x(), c.y(), a.radius_m, a.max_height_m});
       }
       if (const std::string invalid = g.Validate(); !invalid.empty()) {
         errors.push_back({s.source_path, 0, "city.generate", invalid});
@@ -240,6 +241,14 @@ gnss::Parsed<RunResult> RunScenario(const Scenario& scenario,
           sim::WriteSimulationOutputs(r.simulation, p.nav, p.options.start, out_dir, out, &r.files);
       !err.empty()) {
     result.errors.push_back({out_dir, 0, "output", err});
+  }
+  // A generated city exists nowhere else: write it beside the measurements, so that the
+  // aided methods (canyon solve --model) and viewers can use the very same model.
+  if (result.errors.empty() && p.mesh && scenario.city.source == CitySpec::Source::kGenerated) {
+    r.city_model_path = out_dir + "/city.obj";
+    if (const std::string err = citymodels::WriteObj(*p.mesh, r.city_model_path); !err.empty()) {
+      result.errors.push_back({out_dir, 0, "output", err});
+    }
   }
   const auto t3 = Clock::now();
   r.prepare_s = Seconds(t0, t1);

@@ -214,19 +214,21 @@ void ReadCity(Checker& c, const YAML::Node& node, const std::string& base_dir, C
   if (const YAML::Node areas = g["open_areas"]) {
     if (!areas.IsSequence()) {
       c.Error(areas, "city.generate.open_areas",
-              "expected a list of {lat_deg, lon_deg, radius_m}");
+              "expected a list of {lat_deg, lon_deg, radius_m[, max_height_m]}");
     } else {
       for (std::size_t i = 0; i < areas.size(); ++i) {
         const std::string path = "city.generate.open_areas[" + std::to_string(i) + "]";
         const YAML::Node a = areas[i];
         if (!c.IsMap(a, path)) continue;
-        c.OnlyKeys(a, path, {"lat_deg", "lon_deg", "radius_m"});
+        c.OnlyKeys(a, path, {"lat_deg", "lon_deg", "radius_m", "max_height_m"});
         const auto lat = c.Ranged(a, "lat_deg", path, true, -90.0, 90.0);
         const auto lon = c.Ranged(a, "lon_deg", path, true, -180.0, 180.0);
         const auto radius = c.Ranged(a, "radius_m", path, true, 0.1, 1.0e4);
+        const auto max_height = c.Ranged(a, "max_height_m", path, false, 0.0, 1.0e4);
         if (lat && lon && radius) {
-          city.open_areas.push_back(
-              {gnss::Geodetic{*lat * gnss::kDegToRad, *lon * gnss::kDegToRad, 0.0}, *radius});
+          city.open_areas.push_back({gnss::Geodetic{*lat * gnss::kDegToRad,
+                                                    *lon * gnss::kDegToRad, 0.0},
+                                     *radius, max_height.value_or(0.0)});
         }
       }
     }

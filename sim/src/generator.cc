@@ -556,16 +556,17 @@ class ReceiverTracker {
     const double cn0_dbhz = *signal.cn0_dbhz;
     const ReceiverModel& model = rx_.model;
     const double wavelength_m = info.signal.wavelength_m();
+    const double code_noise_sigma_m =
+        DllThermalNoise_m(cn0_dbhz, model.correlator, loops_, info.signal);
     const double code_noise_m =
-        noise ? DllThermalNoise_m(cn0_dbhz, model.correlator, loops_, info.signal) *
-                    BitStableStandardNormal(state.code_rng)
-              : 0.0;
+        noise ? code_noise_sigma_m * BitStableStandardNormal(state.code_rng) : 0.0;
     const double clocks_m =
         kSpeedOfLight_mps * (truth.clock_bias_s - signal.sat_clock_bias_s);
     const double pseudorange_m = signal.range_m + clocks_m +
                                  kSpeedOfLight_mps * signal.group_delay_s + signal.iono_m +
                                  signal.tropo_m + signal.combined.code_error_m + code_noise_m;
     label.code_noise_m = code_noise_m;
+    label.code_noise_sigma_m = code_noise_sigma_m;
     label.pseudorange_error_m = signal.combined.code_error_m + code_noise_m;
 
     gnss::SatObservation so;

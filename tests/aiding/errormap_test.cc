@@ -416,14 +416,20 @@ TEST(ErrorMap, OpenSkyEveryPointGoodAndEqualToAnIndependentSpp) {
       const gnss::Geodetic g = r.map.PointGeodetic(row, col);
       rx.motion = sim::ReceiverMotion::Static(g);
       const sim::SimulationResult alone = sim::Simulate({rx}, nav, sim::CityPropagation{}, so);
-      const Actual a =
-          MeanOf(HorizontalErrors(alone.receivers[0], nav, solver, gnss::EcefFromGeodetic(g)));
+      const Eigen::Vector3d g_ecef = gnss::EcefFromGeodetic(g);
+      const Actual a = MeanOf(ExpectedHorizontalErrors(alone.receivers[0], nav, solver, g_ecef));
       EXPECT_NEAR(m.error_m, a.mean_m, 2e-3) << row << "," << col;
-      EXPECT_LT(m.error_m, 0.01);  // no noise, no residual: only the 1 mm rounding remains
+      // No noise, no residual: the noise-free error is only the 1 mm rounding, and the map's
+      // error is the expected thermal noise alone, sigma_h of open-sky C/N0 (> 40 dB-Hz: DLL
+      // noise well under a metre) through an open-sky geometry.
+      const Actual bias = MeanOf(HorizontalErrors(alone.receivers[0], nav, solver, g_ecef));
+      EXPECT_LT(bias.mean_m, 0.01);
+      EXPECT_GT(m.error_m, 0.05);
+      EXPECT_LT(m.error_m, 1.5);
       worst_m = std::max(worst_m, m.error_m);
     }
   }
-  std::printf("open sky: 25/25 good, largest predicted error %.4f m\n", worst_m);
+  std::printf("open sky: 25/25 good, largest predicted error (expected noise) %.4f m\n", worst_m);
 }
 
 // A 40 m box east of the origin: a point inside it is marked and skipped; the street beside it

@@ -197,6 +197,46 @@ TEST(Generator, OpenAreasClearTheirBuildingsAndLeaveTheRest) {
   EXPECT_EQ(o.Validate(),
             "GeneratorOptions::open_areas[0].radius_m = -1, must be in (0, 1e5] with a finite "
             "centre");
+  o.open_areas = {{0.0, 0.0, 10.0, -2.0}};
+  EXPECT_EQ(o.Validate(), "GeneratorOptions::open_areas[0].max_height_m = -2, must be in [0, 1e4]");
+}
+
+// A low-rise district (max_height_m > 0) keeps its buildings but caps their heights; where it
+// overlaps a park (max_height_m = 0) the park wins; the rest of the city is unchanged.
+TEST(Generator, LowRiseAreasCapHeightsAndLeaveTheRest) {
+  GeneratorOptions o = GeneratorPreset(CityPreset::kHongKong);
+  const CityLayout full = GenerateLayout(o);
+  const GeneratorOptions::OpenArea low{50.0, -50.0, 150.0, 15.0};
+  const GeneratorOptions::OpenArea park{50.0, -50.0, 40.0, 0.0};
+  o.open_areas = {low, park};
+  const CityLayout capped = GenerateLayout(o);
+  const auto within = [](const GeneratorOptions::OpenArea& a, const GeneratedBuilding& b) {
+    const double de = std::max({b.min_east_m - a.east_m, 0.0, a.east_m - b.max_east_m});
+    const double dn = std::max({b.min_north_m - a.north_m, 0.0, a.north_m - b.max_north_m});
+    return std::hypot(de, dn) < a.radius_m;
+  };
+  std::size_t lowered = 0, in_park = 0;
+  for (const GeneratedBuilding& b : full.buildings) {
+    const GeneratedBuilding* match = nullptr;
+    for (const GeneratedBuilding& c : capped.buildings) {
+      if (c.min_east_m == b.min_east_m && c.min_north_m == b.min_north_m &&
+          c.max_east_m == b.max_east_m && c.max_north_m == b.max_north_m) {
+        match = &c;
+      }
+    }
+    if (within(park, b)) {
+      EXPECT_EQ(match, nullptr) << b.name;
+      ++in_park;
+      continue;
+    }
+    ASSERT_NE(match, nullptr) << b.name;
+    const double expected_m = within(low, b) ? std::min(b.height_m, low.max_height_m) : b.height_m;
+    EXPECT_EQ(match->height_m, expected_m) << b.name;
+    EXPECT_EQ(match->facade, b.facade) << b.name;
+    if (match->height_m < b.height_m) ++lowered;
+  }
+  EXPECT_GT(lowered, 20u);
+  EXPECT_GT(in_park, 2u);
 }
 
 TEST(Generator, ValidateNamesTheMember) {

@@ -97,17 +97,24 @@ TEST(ScenarioLoader, GeneratedCityOpenAreas) {
   text.replace(text.find(city), city.size(),
                "generate: {preset: hongkong, seed: 7, size_m: 600, open_areas: [{lat_deg: "
                "22.2985, lon_deg: 114.1795, radius_m: 40}, {lat_deg: 22.29, lon_deg: 114.17, "
-               "radius_m: 0}]}");
+               "radius_m: 0, max_height_m: 20}]}");
   const auto bad = ParseScenario(text, "areas.yaml", "");
   ASSERT_EQ(bad.errors.size(), 1u);
   EXPECT_EQ(bad.errors[0].ToString(),
             "areas.yaml:4: city.generate.open_areas[1].radius_m: must be in [0.1, 10000], got 0");
-  text.replace(text.find("radius_m: 0}"), 12, "radius_m: 5}");
+  text.replace(text.find("radius_m: 0,"), 12, "radius_m: 5,");
   const auto good = ParseScenario(text, "areas.yaml", "");
   ASSERT_TRUE(good.ok()) << good.errors.front().ToString();
   ASSERT_EQ(good.value.city.open_areas.size(), 2u);
   EXPECT_NEAR(good.value.city.open_areas[0].centre.lat_rad, 22.2985 * kDegToRad, 1e-12);
   EXPECT_EQ(good.value.city.open_areas[1].radius_m, 5.0);
+  EXPECT_EQ(good.value.city.open_areas[0].max_height_m, 0.0);  // a park by default
+  EXPECT_EQ(good.value.city.open_areas[1].max_height_m, 20.0);
+  text.replace(text.find("max_height_m: 20"), 16, "max_height_m: -3");
+  const auto negative = ParseScenario(text, "areas.yaml", "");
+  ASSERT_EQ(negative.errors.size(), 1u);
+  EXPECT_EQ(negative.errors[0].ToString(),
+            "areas.yaml:4: city.generate.open_areas[1].max_height_m: must be in [0, 10000], got -3");
 }
 
 TEST(ScenarioLoader, ReceiverIdMustNameAFile) {

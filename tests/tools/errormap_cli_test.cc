@@ -156,14 +156,19 @@ TEST_F(ErrormapCli, WritesTheCsvPngAndMetadataAndTilesMergeToTheSameBytes) {
             summary(meta).substr(0, summary(meta).find('}')));
 }
 
-TEST_F(ErrormapCli, AGeneratedCityOnTheCommandLineGivesTheScenariosMap) {
+// The scenario's generated city as `canyon simulate` writes it (city.obj, origin in its header)
+// given as --model, with the navigation file and time on the command line: the same map.
+TEST_F(ErrormapCli, TheSimulatedCityModelOnTheCommandLineGivesTheScenariosMap) {
   const auto scenario = RunCommand(
       Canyon("errormap -q --scenario " + FiveReceivers() + kArea + " --out " + Path("scenario")));
   ASSERT_EQ(scenario.exit_code, 0) << scenario.err;
-  const auto generated = RunCommand(Canyon(
-      "errormap -q --model gen:hongkong:1735:600 --origin 22.298344 114.179160 0 --systems GR "
-      "--nav " +
-      Nav() + " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("gen")));
+  const auto simulated = RunCommand(Canyon("simulate -q " + FiveReceivers() +
+                                           " --duration-s 1 --out " + Path("sim")));
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.err;
+  ASSERT_TRUE(fs::exists(dir_ / "sim" / "city.obj"));
+  const auto generated = RunCommand(
+      Canyon("errormap -q --model " + Path("sim") + "/city.obj --systems GR --nav " + Nav() +
+             " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("gen")));
   ASSERT_EQ(generated.exit_code, 0) << generated.err;
   const auto a = CsvRows(dir_ / "scenario" / "errormap.csv");
   const auto b = CsvRows(dir_ / "gen" / "errormap.csv");
@@ -187,9 +192,25 @@ TEST_F(ErrormapCli, OpenSkyIsGoodEverywhere) {
   for (std::size_t i = 1; i < rows.size(); ++i) {
     EXPECT_EQ(rows[i][8], "good") << i;
     EXPECT_EQ(rows[i][6], "6.500");  // the origin's height + 1.5 m
-    EXPECT_LT(std::stod(rows[i][7]), 0.01) << i;
+    // No city: the expected thermal noise alone (well under the good threshold).
+    EXPECT_GT(std::stod(rows[i][7]), 0.05) << i;
+    EXPECT_LT(std::stod(rows[i][7]), 5.0) << i;
     EXPECT_EQ(rows[i][10], "0.00");  // no NLOS
   }
+  // Without the expected noise, the noise-free error of an open sky: the 1 mm rounding.
+  const auto bias = RunCommand(Canyon("errormap -q --no-expected-noise --origin 22.3 114.17 5 "
+                                      "--nav " + Nav() +
+                                      " --time \"2020-06-03 03:10:00\" --bbox-deg 114.1695 "
+                                      "22.2995 114.1705 22.3005 --spacing-m 25 --out " +
+                                      Path("open-bias")));
+  ASSERT_EQ(bias.exit_code, 0) << bias.err;
+  const auto bias_rows = CsvRows(dir_ / "open-bias" / "errormap.csv");
+  ASSERT_EQ(bias_rows.size(), rows.size());
+  for (std::size_t i = 1; i < bias_rows.size(); ++i) {
+    EXPECT_LT(std::stod(bias_rows[i][7]), 0.01) << i;
+  }
+  EXPECT_NE(ReadWholeFile(dir_ / "open-bias" / "errormap.json").find("\"expected_noise\": false"),
+            std::string::npos);
   EXPECT_NE(r.err.find("inside buildings 0, fix " + std::to_string(rows.size() - 1) + " (good " +
                        std::to_string(rows.size() - 1)),
             std::string::npos)

@@ -70,6 +70,7 @@ struct ErrormapArgs {
   double snr_mask_dbhz = 0.0;
   double good_m = 5.0, bad_m = 15.0;
   bool diffraction = false;
+  bool no_expected_noise = false;
   bool no_reflections = false;
   bool no_multipath = false;
   int batch = 4;
@@ -681,6 +682,7 @@ int RunErrormap(const ErrormapArgs& a) {
   if (a.no_reflections) o.models.reflections = o.models.double_reflections = false;
   if (a.no_multipath) o.models.multipath = false;
   o.models.diffraction = a.diffraction;
+  o.expected_noise = !a.no_expected_noise;
   if (in.elevation_mask_rad) o.elevation_mask_rad = *in.elevation_mask_rad;
   o.seed = in.seed;
   o.spp.method = *method;
@@ -800,6 +802,7 @@ int RunErrormap(const ErrormapArgs& a) {
                .Add("atmosphere_residuals", JsonBool(o.models.atmosphere_residuals))
                .Add("elevation_mask_deg", JsonDegrees(o.elevation_mask_rad))
                .Inline())
+      .Add("expected_noise", JsonBool(o.expected_noise))
       .Add("positioning",
            JsonObject()
                .Add("method", JsonString(gnss::ToString(o.spp.method)))
@@ -1140,6 +1143,10 @@ void RegisterErrormap(CLI::App& app, CommandRegistry& registry) {
   sub->add_flag("--diffraction",
                 args->diffraction,
                 "add UTD edge diffraction to the propagation (about 30x slower)");
+  sub->add_flag("--no-expected-noise",
+                args->no_expected_noise,
+                "the noise-free error alone (Zhang & Hsu 2018); default: with the expected "
+                "thermal noise of the used satellites added in quadrature");
   sub->add_flag("--no-reflections", args->no_reflections, "line of sight only");
   sub->add_flag("--no-multipath",
                 args->no_multipath,

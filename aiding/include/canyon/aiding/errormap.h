@@ -133,6 +133,12 @@ struct ErrorMapOptions {
     return o;
   }();
   ErrorClassThresholds thresholds;
+  // Add the thermal noise a receiver would see to the noise-free error: each fix's error is
+  // sqrt(e_h^2 + sigma_h^2), sigma_h^2 the horizontal variance of the position that the DLL
+  // noise of the used satellites (sim::SatelliteLabel::code_noise_sigma_m, from their C/N0)
+  // gives through the solver's weighted least squares (ExpectedHorizontalErrors). Off: the
+  // noise-free error alone (Zhang & Hsu 2018 as published).
+  bool expected_noise = true;
 
   int threads = 0;  // 0: the hardware's; the map does not depend on it
   // Receivers per sim::Simulate call. Small batches keep the simulator's per-receiver state
@@ -242,5 +248,17 @@ std::vector<double> HorizontalErrors(const sim::ReceiverRun& run,
                                      const gnss::NavData& nav,
                                      const gnss::SppSolver& solver,
                                      const Eigen::Vector3d& truth_ecef);
+
+// The same with the expected thermal noise added per fix (ErrorMapOptions::expected_noise):
+// sqrt(e_h^2 + sigma_h^2) with sigma_h^2 = [G diag(sigma_i^2) G^T]_ee + [..]_nn, G = (H^T W
+// H)^-1 H^T W the solver's weighted least squares at the fix (H: line-of-sight unit vectors in
+// ENU and one clock column per constellation, W = 1 / sigma_m^2 of the solver's weighting) and
+// sigma_i the DLL noise of each used satellite at its C/N0 (Kaplan & Hegarty 2006, eq. 5.73).
+// The run is best simulated without noise; the expectation of the squared error is then what
+// a noisy receiver would get (the bias and the zero-mean noise add in quadrature).
+std::vector<double> ExpectedHorizontalErrors(const sim::ReceiverRun& run,
+                                             const gnss::NavData& nav,
+                                             const gnss::SppSolver& solver,
+                                             const Eigen::Vector3d& truth_ecef);
 
 }  // namespace canyon::aiding

@@ -72,13 +72,16 @@ struct GeneratorOptions {
   // Fraction of buildings with glass facades (the others concrete); roofs are concrete.
   double glass_fraction = 0.5;
 
-  // Open areas (parks, plazas, a waterfront): every lot and scattered building whose footprint
-  // comes within radius_m of the centre is left out. The random draws of every lot are made
-  // all the same, so the rest of the city does not change when an area is added.
+  // Open areas (parks, plazas, a waterfront) and low-rise districts: every lot and scattered
+  // building whose footprint comes within radius_m of the centre is left out (max_height_m =
+  // 0) or kept no taller than max_height_m (a low-rise district). Where areas overlap the
+  // lowest cap wins. The random draws of every lot are made all the same, so the rest of the
+  // city does not change when an area is added.
   struct OpenArea {
     double east_m = 0.0;  // centre, ENU metres from the origin
     double north_m = 0.0;
     double radius_m = 0.0;
+    double max_height_m = 0.0;  // 0: no buildings; > 0: buildings capped at this height
   };
   std::vector<OpenArea> open_areas;
 

@@ -64,6 +64,9 @@ struct RunResult {
   sim::SimulationResult simulation;
   sim::OutputFiles files;
   std::vector<std::string> warnings;
+  // out_dir/city.obj when the scenario's city is generated (OBJ with its origin in the
+  // header, as `canyon model generate` writes it); "" otherwise.
+  std::string city_model_path;
   double prepare_s = 0.0;   // wall-clock seconds to build the city, scene and ephemerides
   double simulate_s = 0.0;  // ... to simulate
   double write_s = 0.0;     // ... to write the files

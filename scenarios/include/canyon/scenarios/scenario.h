@@ -30,10 +30,12 @@ struct CitySpec {
   std::string preset;
   std::uint64_t seed = 1;
   std::optional<double> size_m;
-  // Open areas (plazas, parks) left free of buildings: centre and radius (m).
+  // Open areas (plazas, parks) left free of buildings, or low-rise districts whose buildings
+  // are no taller than max_height_m (> 0): centre and radius (m).
   struct OpenArea {
     gnss::Geodetic centre;
     double radius_m = 0.0;
+    double max_height_m = 0.0;
   };
   std::vector<OpenArea> open_areas;
 };

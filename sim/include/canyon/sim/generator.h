@@ -151,6 +151,10 @@ struct SatelliteLabel {
   // The correlator's code error (NLOS delay and multipath), metres.
   double code_error_m = 0.0;
   double code_noise_m = 0.0;
+  // Standard deviation of the code's thermal noise at cn0_true_dbhz (the DLL's, tracking.h),
+  // metres, whether the run draws noise or not (0 when not tracked): what an error prediction
+  // without noise adds as the expected noise (aiding/errormap.h).
+  double code_noise_sigma_m = 0.0;
   // Carrier error as a range (multipath, NLOS extra path), metres.
   double carrier_error_m = 0.0;
   // Extra path of the shortest ray used (0 when the direct ray arrives), metres.
