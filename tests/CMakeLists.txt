@@ -48,4 +48,6 @@ add_dependencies(aiding_solve_cli_test canyon canyon-city)
 add_dependencies(aiding_solve_cli_realdata_test canyon canyon-city)
 # The error map's tests prepare scenarios/files/five-receivers.yaml.
 target_link_libraries(aiding_errormap_test PRIVATE canyon::scenarios)
+# ... and urban-drive.yaml.
+target_link_libraries(aiding_urban_drive_sdm_test PRIVATE canyon::scenarios)
 canyon_add_tests(tools canyon::gnss canyon::citymodels)

@@ -1,5 +1,6 @@
 # One car with a u-blox ZED-F9P driving a loop of street canyons of the generated Hong Kong
-# city of five-receivers.yaml (same preset, seed, size and origin) at 10 m/s for two minutes:
+# city of five-receivers.yaml (same preset, seed, size and origin, without its open areas) at
+# 10 m/s for two minutes:
 # east along the east-west street through the origin, north, back west along the next street
 # and south again. The trajectory (urban-drive-trajectory.csv) comes from
 # scenarios/scripts/urban_drive_trajectory.py, which keeps every point of the path at least
