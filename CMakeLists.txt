@@ -38,6 +38,7 @@ add_subdirectory(citymodels)
 add_subdirectory(raytrace)
 add_subdirectory(sim)
 add_subdirectory(aiding)
+add_subdirectory(plot)
 add_subdirectory(scenarios)
 add_subdirectory(tools)
 

@@ -3,7 +3,8 @@
 # Two executables (docs/decisions/0003): `canyon` links only what positioning needs (gnss, sim,
 # CLI11) so that it starts in milliseconds, and forwards the subcommands that need the city
 # model and ray-tracing stack (assimp, PROJ, Embree, OpenCV: ~150 shared libraries) to
-# `canyon-city`, installed beside it, the way git runs its git-<command> programs.
+# `canyon-city`, installed beside it, the way git runs its git-<command> programs. The figures
+# of `canyon plot` (canyon::plot, OpenCV) run there too (docs/decisions/0005).
 add_library(canyon_tool_support STATIC src/report.cc)
 target_include_directories(canyon_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(canyon_tool_support PUBLIC canyon::gnss CLI11::CLI11)
@@ -18,7 +19,8 @@ target_link_options(canyon PRIVATE -Wl,--as-needed)
 add_executable(canyon-city src/city_main.cc src/model_command.cc src/skymask_command.cc
                            src/simulate_command.cc src/demo_command.cc
                            src/solve_command.cc src/solve_aided.cc
-                           src/errormap_command.cc)
+                           src/errormap_command.cc
+                           src/plot_command.cc src/solution_errors.cc)
 # The demo's scenario, compiled in so that `canyon demo` needs no file of the checkout.
 set(five_receivers_yaml ${PROJECT_SOURCE_DIR}/scenarios/files/five-receivers.yaml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${five_receivers_yaml})
@@ -28,7 +30,7 @@ target_include_directories(canyon-city PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(canyon-city PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(canyon-city PRIVATE canyon_tool_support canyon::gnss canyon::citymodels
                                           canyon::raytrace canyon::sim canyon::scenarios
-                                          canyon::aiding)
+                                          canyon::aiding canyon::plot)
 # `canyon errormap merge` reads the tiles' JSON metadata with yaml-cpp (JSON is YAML).
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(canyon-city PRIVATE yaml-cpp)

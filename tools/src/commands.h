@@ -33,5 +33,6 @@ void RegisterSkymask(CLI::App& app, CommandRegistry& registry);
 void RegisterEphemeris(CLI::App& app, CommandRegistry& registry);  // ephemeris synth
 void RegisterSimulate(CLI::App& app, CommandRegistry& registry);   // runs in canyon-city
 void RegisterErrormap(CLI::App& app, CommandRegistry& registry);   // runs in canyon-city
+void RegisterPlot(CLI::App& app, CommandRegistry& registry);       // plot errors; canyon-city
 
 }  // namespace canyon::tools

@@ -19,7 +19,7 @@ namespace canyon::tools {
 
 bool IsCityCommand(std::string_view name) {
   return name == "model" || name == "skymask" || name == "simulate" || name == "demo" ||
-         name == "errormap";
+         name == "errormap" || name == "plot";
 }
 
 bool IsCityInvocation(int argc, char** argv) {
@@ -71,6 +71,7 @@ int main(int argc, char** argv) {
                      "Simulate a scenario's receivers in a ray-traced city: RINEX, truth, labels");
   app.add_subcommand("errormap",
                      "Predicted positioning-error map of an area (CSV, PNG, metadata); merge tiles");
+  app.add_subcommand("plot", "Figures (PNG) of solution files: plot errors against a truth");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

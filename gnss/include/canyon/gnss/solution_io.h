@@ -1,11 +1,17 @@
-// Solution writers: RTKLIB .pos, NMEA 0183 GGA, and CSV with per-epoch satellite bookkeeping.
+// Solution writers: RTKLIB .pos, NMEA 0183 GGA, and CSV with per-epoch satellite bookkeeping;
+// the RTKLIB .pos reader.
 #pragma once
 
 #include <iosfwd>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include <Eigen/Core>
+
+#include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/time.h"
 
 namespace canyon::gnss {
 
@@ -49,5 +55,37 @@ class CsvWriter {
  private:
   std::ostream& out_;
 };
+
+// ---------------------------------------------------------------------------------------------
+// Reading RTKLIB .pos files: what PosWriter writes and the forms rnx2rtkp / RTKPOST write
+// (RTKLIB 2.4.3 manual, appendix B.3): time in GPST, UTC or JST, as "yyyy/mm/dd hh:mm:ss.sss" or
+// "week tow"; position as latitude/longitude/height in degrees or in degrees-minutes-seconds
+// ("37 24 59.51307"), or as ECEF x/y/z. The column header line ("%  GPST  latitude(deg) ...")
+// says which; a file without one is read as GPST, latitude/longitude/height in degrees.
+
+enum class PosPositionForm { kLatLonHeightDeg, kLatLonHeightDms, kEcef };
+
+// One solution row.
+struct PosRecord {
+  GpsTime time;                                           // GPST, whatever scale the file is in
+  Eigen::Vector3d rx_pos_ecef = Eigen::Vector3d::Zero();  // m (WGS-84; heights ellipsoidal)
+  int quality = 0;         // Q: 1 fix, 2 float, 3 SBAS, 4 DGPS, 5 single, 6 PPP
+  int num_satellites = 0;  // ns
+  int line = 0;            // 1-based line of the file, for messages about the row
+};
+
+struct PosFile {
+  PosPositionForm form = PosPositionForm::kLatLonHeightDeg;
+  TimeSystem time_system = TimeSystem::kGpst;  // kGpst or kUtc (JST is read as UTC + 9 h)
+  std::vector<std::string> comments;           // the "%" lines without the leading "% "
+  std::vector<PosRecord> records;              // in file order
+};
+
+// Every row that reads; each bad one as `name:line: field: message` (the field named as the
+// column header names it, e.g. "latitude(deg)"). The standard deviations, age and ratio are
+// checked to be numbers but not kept. ENU-baseline files (e/n/u-baseline) are an error: they
+// need the base position.
+Parsed<PosFile> ParsePos(std::string_view text, const std::string& name);
+Parsed<PosFile> ReadPosFile(const std::string& path);
 
 }  // namespace canyon::gnss

@@ -1,0 +1,251 @@
+#include "solution_errors.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "canyon/gnss/constants.h"
+#include "canyon/gnss/frames.h"
+
+namespace canyon::tools {
+namespace {
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
+    s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> SplitCommas(std::string_view line) {
+  std::vector<std::string_view> fields;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(Trim(line.substr(start, comma - start)));
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return fields;
+}
+
+// A finite number over the whole token (std::from_chars; no NaN, no trailing text).
+std::optional<double> ParseNumber(std::string_view token) {
+  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
+  double value = 0.0;
+  const auto [ptr, ec] = std::from_chars(token.data(), token.data() + token.size(), value);
+  if (token.empty() || ec != std::errc() || ptr != token.data() + token.size() ||
+      !std::isfinite(value)) {
+    return std::nullopt;
+  }
+  return value;
+}
+
+std::string Quote(std::string_view s) {
+  std::string out = "'";
+  for (const char ch : s) out += (ch >= 0x20 && ch < 0x7f) ? ch : '?';
+  return out + "'";
+}
+
+}  // namespace
+
+std::int64_t MillisecondKey(const gnss::GpsTime& time) {
+  // Round half away from zero; times are after the GPS epoch, so positive.
+  return (time.ns() + 500'000) / 1'000'000;
+}
+
+Truth Truth::Static(const Eigen::Vector3d& pos_ecef) {
+  Truth t;
+  t.static_pos_ecef_ = pos_ecef;
+  return t;
+}
+
+Truth Truth::PerEpoch(std::map<std::int64_t, Eigen::Vector3d> pos_ecef_by_ms) {
+  Truth t;
+  t.by_ms_ = std::move(pos_ecef_by_ms);
+  return t;
+}
+
+std::optional<Eigen::Vector3d> Truth::At(const gnss::GpsTime& time) const {
+  if (static_pos_ecef_) return static_pos_ecef_;
+  const auto it = by_ms_.find(MillisecondKey(time));
+  if (it == by_ms_.end()) return std::nullopt;
+  return it->second;
+}
+
+gnss::Parsed<TruthRows> ReadTruthCsv(const std::string& path) {
+  gnss::Parsed<TruthRows> result;
+  gnss::DiagnosticSink sink(path);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    sink.Add(0, "", "cannot open the file");
+    result.errors = sink.Take();
+    return result;
+  }
+  std::string line;
+  int number = 0;
+  // The header: the first line that is not blank.
+  std::vector<std::string> names;
+  while (names.empty() && std::getline(in, line)) {
+    ++number;
+    if (Trim(line).empty()) continue;
+    for (const std::string_view f : SplitCommas(line)) names.emplace_back(f);
+  }
+  const auto column = [&](const char* name) -> int {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+  };
+  const int week_col = column("gps_week"), tow_col = column("tow_s"), rx_col = column("receiver");
+  const bool ecef = column("x_ecef_m") >= 0 && column("y_ecef_m") >= 0 && column("z_ecef_m") >= 0;
+  const bool llh = column("lat_deg") >= 0 && column("lon_deg") >= 0 && column("height_m") >= 0;
+  if (week_col < 0 || tow_col < 0 || !(ecef || llh)) {
+    sink.Add(names.empty() ? 0 : number,
+             "header",
+             "expected the columns gps_week, tow_s and x_ecef_m, y_ecef_m, z_ecef_m (or lat_deg, "
+             "lon_deg, height_m), as canyon simulate's truth.csv, got " +
+                 Quote(names.empty() ? "" : line.substr(0, 80)));
+    result.errors = sink.Take();
+    return result;
+  }
+  const std::array<const char*, 3> pos_names =
+      ecef ? std::array<const char*, 3>{"x_ecef_m", "y_ecef_m", "z_ecef_m"}
+           : std::array<const char*, 3>{"lat_deg", "lon_deg", "height_m"};
+  std::array<int, 3> pos_cols{};
+  for (int k = 0; k < 3; ++k)
+    pos_cols[static_cast<std::size_t>(k)] = column(pos_names[static_cast<std::size_t>(k)]);
+  TruthRows& out = result.value;
+  out.has_receiver_column = rx_col >= 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (Trim(line).empty()) continue;
+    const std::vector<std::string_view> f = SplitCommas(line);
+    if (f.size() != names.size()) {
+      sink.Add(number,
+               "row",
+               "expected " + std::to_string(names.size()) + " fields as the header, got " +
+                   std::to_string(f.size()));
+      continue;
+    }
+    const std::size_t before = sink.size();
+    const auto number_at = [&](int col, const char* name) {
+      const auto v = ParseNumber(f[static_cast<std::size_t>(col)]);
+      if (!v)
+        sink.Add(number, name, "expected a number, got " + Quote(f[static_cast<std::size_t>(col)]));
+      return v.value_or(0.0);
+    };
+    const double week = number_at(week_col, "gps_week");
+    const double tow_s = number_at(tow_col, "tow_s");
+    if (sink.size() == before &&
+        !(week >= 0.0 && week <= 10000.0 && week == std::floor(week) && tow_s >= 0.0 &&
+          tow_s < static_cast<double>(gnss::kSecondsPerWeek))) {
+      sink.Add(number, "tow_s", "expected a GPS week and a time of week in [0, 604800) s");
+    }
+    Eigen::Vector3d p;
+    for (int k = 0; k < 3; ++k)
+      p[k] =
+          number_at(pos_cols[static_cast<std::size_t>(k)], pos_names[static_cast<std::size_t>(k)]);
+    if (llh && !ecef && !(std::abs(p[0]) <= 90.0)) {
+      sink.Add(
+          number,
+          "lat_deg",
+          "must be in [-90, 90], got " + std::string(f[static_cast<std::size_t>(pos_cols[0])]));
+    }
+    if (sink.size() != before) continue;
+    TruthRows::Row row;
+    row.receiver = rx_col >= 0 ? std::string(f[static_cast<std::size_t>(rx_col)]) : "";
+    row.time = gnss::GpsTime::FromWeekTow(static_cast<int>(week), tow_s);
+    row.pos_ecef =
+        ecef ? p : gnss::EcefFromGeodetic({p[0] * gnss::kDegToRad, p[1] * gnss::kDegToRad, p[2]});
+    row.line = number;
+    if (std::find(out.receivers.begin(), out.receivers.end(), row.receiver) ==
+        out.receivers.end()) {
+      out.receivers.push_back(row.receiver);
+    }
+    out.rows.push_back(std::move(row));
+  }
+  result.errors = sink.Take();
+  return result;
+}
+
+gnss::Parsed<Truth> TruthOfReceiver(const TruthRows& rows,
+                                    const std::string& path,
+                                    const std::string& receiver) {
+  gnss::Parsed<Truth> result;
+  gnss::DiagnosticSink sink(path);
+  std::map<std::int64_t, Eigen::Vector3d> by_ms;
+  std::map<std::int64_t, int> first_line;
+  for (const TruthRows::Row& row : rows.rows) {
+    if (!receiver.empty() && row.receiver != receiver) continue;
+    const std::int64_t key = MillisecondKey(row.time);
+    const auto [it, inserted] = first_line.emplace(key, row.line);
+    if (!inserted) {
+      sink.Add(row.line,
+               "tow_s",
+               "a second row" + (receiver.empty() ? std::string() : " of receiver " + receiver) +
+                   " at this time (the first is on line " + std::to_string(it->second) + ")");
+      continue;
+    }
+    by_ms.emplace(key, row.pos_ecef);
+  }
+  if (by_ms.empty() && sink.empty()) {
+    std::string have;
+    for (const std::string& r : rows.receivers) have += (have.empty() ? "" : ", ") + r;
+    sink.Add(0,
+             "receiver",
+             receiver.empty()
+                 ? std::string("no truth row")
+                 : "no row of receiver " + Quote(receiver) +
+                       (rows.has_receiver_column ? "; the file has " + have
+                                                 : "; the file has no receiver column"));
+  }
+  result.value = Truth::PerEpoch(std::move(by_ms));
+  result.errors = sink.Take();
+  return result;
+}
+
+SolutionErrors ErrorsAgainstTruth(const gnss::PosFile& pos, const Truth& truth) {
+  SolutionErrors out;
+  out.epochs.reserve(pos.records.size());
+  for (const gnss::PosRecord& r : pos.records) {
+    const std::optional<Eigen::Vector3d> truth_ecef = truth.At(r.time);
+    if (!truth_ecef) {
+      ++out.without_truth;
+      continue;
+    }
+    // The error in the truth's own horizon (east, north, up at the true point).
+    const gnss::Geodetic g = gnss::GeodeticFromEcef(*truth_ecef);
+    EpochError e;
+    e.time = r.time;
+    e.error_enu = gnss::EnuFromEcefRotation(g.lat_rad, g.lon_rad) * (r.rx_pos_ecef - *truth_ecef);
+    e.error_h_m = std::hypot(e.error_enu.x(), e.error_enu.y());
+    out.epochs.push_back(e);
+  }
+  return out;
+}
+
+ErrorStats HorizontalStats(const std::vector<EpochError>& epochs) {
+  ErrorStats s;
+  s.epochs = epochs.size();
+  if (epochs.empty()) {
+    s.mean_h_m = s.median_h_m = s.p95_h_m = s.max_h_m = std::numeric_limits<double>::quiet_NaN();
+    return s;
+  }
+  std::vector<double> v;
+  v.reserve(epochs.size());
+  for (const EpochError& e : epochs) v.push_back(e.error_h_m);
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  double sum = 0.0;
+  for (const double x : v) sum += x;
+  s.mean_h_m = sum / static_cast<double>(n);
+  s.median_h_m = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.p95_h_m = v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(n))) - 1];
+  s.max_h_m = v.back();
+  return s;
+}
+
+}  // namespace canyon::tools
