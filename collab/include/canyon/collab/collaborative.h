@@ -1,0 +1,203 @@
+// Collaborative positioning of several receivers at one epoch (Zhang, Wen & Hsu, "Collaborative
+// GNSS positioning with the aids of 3D city models"; docs/collab.md):
+//
+//  1. Every receiver on its own ("layer one" of the double-layer consistency check, Zhang, Wen
+//     & Hsu, PLANS 2018): LS, WLS with FDE, shadow matching around the WLS-FDE fix, the
+//     satellites the skymask at the SDM position predicts NLOS excluded and WLS-FDE on the rest
+//     (sdm-ne-wls). Its class good / medium / bad is the predicted error map's at the SDM
+//     position (the map of aiding/errormap.h).
+//  2. CP-3DMA, the paper's method: every bad receiver b is corrected from the good ones h,
+//         r_b = r_SDM,h + Δr_DD,h→b,
+//     Δr the code double-difference baseline (gnss/double_difference.h) over the satellites both
+//     kept in layer one, with the DD consistency check ("layer two"); several helpers are
+//     averaged with weights 1 / (predicted error of the helper)^2, after the candidates that
+//     disagree with the others are dropped. Good and medium receivers keep their SDM position
+//     (options let medium receivers help, or be helped).
+//  3. CP-DD2CC, the paper's baseline without the 3D map: no classes; every receiver's position
+//     is the weighted mean of its own WLS-FDE fix and r_wls,h + Δr_DD,h→b for every other
+//     receiver h, each weighted by the inverse of its horizontal variance (the fix's, or the
+//     helper fix's plus the baseline's), with the same two layers but no skymask.
+//
+// The same solver serves the offline runner (`canyon run`) and the live server, so both give
+// the same solutions. Frames and units: ECEF metres unless named otherwise.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <set>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "canyon/aiding/aided_solver.h"
+#include "canyon/aiding/candidate_grid.h"
+#include "canyon/aiding/errormap.h"
+#include "canyon/gnss/double_difference.h"
+#include "canyon/gnss/ephemeris.h"
+#include "canyon/gnss/measurement.h"
+#include "canyon/gnss/spp.h"
+#include "canyon/gnss/time.h"
+#include "canyon/raytrace/scene.h"
+
+namespace canyon::collab {
+
+// One receiver's pseudoranges of the epoch (gnss::ExtractCodeMeasurements of its RINEX epoch,
+// or the live agent's raw measurements).
+struct ReceiverEpochInput {
+  std::string id;
+  gnss::GpsTime rx_time;  // the receiver's time tag
+  std::vector<gnss::CodeMeasurement> measurements;
+};
+
+struct CollabOptions {
+  // Layer one: the WLS-FDE fix, shadow matching and the skymask NLOS exclusion (method
+  // sdm-ne-wls; aided.spp is the WLS-FDE of the fix and of the final solve).
+  aiding::AidedOptions aided;
+  // The plain least squares reported beside the others (the paper's LS).
+  gnss::SppOptions ls = [] {
+    gnss::SppOptions o;
+    o.method = gnss::SppMethod::kLs;
+    o.weighting.model = gnss::WeightingModel::kNone;
+    return o;
+  }();
+  // Layer two: the inter-receiver double differences and their consistency check.
+  gnss::DdOptions dd;
+
+  // CP-3DMA: medium receivers help the bad ones too (default: good ones only), and are
+  // corrected themselves (default: they keep their own solution).
+  bool medium_helps = false;
+  bool medium_helped = false;
+  // At most this many helpers per corrected receiver: the ones with the lowest predicted error.
+  int max_helpers = 4;
+  // Weights use max(predicted error, this) so that a point predicted at 0 m does not take all.
+  double min_helper_error_m = 0.5;
+  // Helpers whose corrected positions disagree: with three or more candidates, those farther
+  // than this (horizontally) from the candidates' component-wise median are dropped; with two
+  // that disagree by more, the one of the helper with the lower predicted error is kept.
+  double helper_agreement_m = 10.0;
+  // The corrected receiver's layer one, evaluated with the double differences: its skymask NLOS
+  // exclusion at the SDM position is only as good as that position, which for a bad receiver
+  // is tens of metres off. Instead, over the candidates within map_dd_radius_m of its SDM
+  // position (the shadow-matching lattice and skymasks), each distinct set of satellites the
+  // city predicts in line of sight is tried: a DD fix from the best helper with that set alone
+  // is accepted when it passes the DD consistency check and lands on a candidate that predicts
+  // the same set (the city and the measurements agree); of the accepted sets the largest wins
+  // (then the lowest chi-square per redundancy), and every helper's baseline uses it. Off: the
+  // skymask exclusion at the SDM position (sdm-ne-wls's set), the paper's layer one.
+  bool map_consistent_dd = true;
+  double map_dd_radius_m = 60.0;
+  // Sets are tried in the order of their best candidate's shadow-matching score, at most this
+  // many; the first accepted one wins. A fix is accepted when the candidate it lands on (within
+  // one lattice spacing) predicts a set differing from the tried one by at most this many
+  // satellites (skymask edges are not sharp to the satellite).
+  int map_dd_max_sets = 64;
+  int map_dd_max_set_difference = 2;
+  // The class is the map's at the SDM position (the paper), or the worse of the map's at the
+  // SDM position and at the WLS-FDE fix (default): a bad receiver's SDM position can land on a
+  // good spot tens of metres away; only a receiver both places call good is trusted as a
+  // helper.
+  bool class_at_worst_of_sdm_and_fix = true;
+
+  // "" or the first invalid member, e.g. "CollabOptions::max_helpers = 0, must be >= 1".
+  std::string Validate() const;
+};
+
+enum class CollabStatus {
+  kOwn,        // keeps its own solution (CP-3DMA: good or medium, or bad without helpers)
+  kCorrected,  // corrected from at least one helper
+  kNoHelper,   // to be corrected, but no helper gave a baseline: its own solution, said so
+  kNoFix,      // no own solution and no correction
+};
+std::string_view ToString(CollabStatus status);  // "own", "corrected", "no-helper", "no-fix"
+
+// What one helper gave the corrected receiver.
+struct HelperContribution {
+  std::string helper_id;
+  gnss::DdStatus dd_status = gnss::DdStatus::kTooFewDoubleDifferences;
+  int num_dds = 0;
+  std::vector<gnss::SatId> dd_excluded;  // by the DD consistency check
+  Eigen::Vector3d helper_pos_ecef = Eigen::Vector3d::Zero();     // r_SDM,h (or r_wls,h)
+  Eigen::Vector3d candidate_pos_ecef = Eigen::Vector3d::Zero();  // r_h + Δr_DD,h→b
+  double weight = 0.0;
+  bool used = false;  // entered the average
+  std::string note;   // why not, when not used ("no baseline: ...", "disagrees: ...")
+};
+
+// How the corrected receiver's satellites were chosen (CollabOptions::map_consistent_dd).
+struct LosSetSearch {
+  bool tried = false;
+  bool found = false;     // a set was accepted; else layer one's set was used
+  int candidates = 0;     // lattice points searched
+  int distinct_sets = 0;  // distinct predicted line-of-sight sets among them
+  int sets_tried = 0;     // DD fixes computed
+  std::vector<gnss::SatId> satellites;  // the accepted set
+};
+
+struct CollabSolution {
+  CollabStatus status = CollabStatus::kNoFix;
+  LosSetSearch los_set;  // CP-3DMA's corrected receivers
+  Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();  // valid unless kNoFix
+  std::vector<HelperContribution> helpers;              // every helper tried, in order
+};
+
+// One receiver's outcome of the epoch.
+struct ReceiverEpochResult {
+  std::string id;
+  gnss::GpsTime rx_time;
+  gnss::SppSolution ls;
+  aiding::AidedEpoch aided;  // .initial: WLS-FDE; .sdm: shadow matching; .solution: sdm-ne-wls
+  // The SDM position when matched, else the WLS-FDE fix; nullopt without either.
+  std::optional<Eigen::Vector3d> sdm_pos_ecef;
+  // The error map at sdm_pos_ecef (bilinear); nullopt off the map or without a position.
+  std::optional<aiding::ErrorLookup> predicted;
+  // From `predicted`: kBad without a position, off the map, inside a building or no-fix there.
+  aiding::ErrorClass predicted_class = aiding::ErrorClass::kBad;
+  double predicted_error_m = 0.0;  // NaN unless predicted has a fix
+  CollabSolution cp_dd2cc;
+  CollabSolution cp_3dma;
+};
+
+class CollaborativeSolver {
+ public:
+  // scene and map must outlive the solver (the map's origin is the scene's mesh origin);
+  // options must be valid (asserted).
+  CollaborativeSolver(const raytrace::Scene& scene,
+                      const aiding::ErrorMap& map,
+                      const CollabOptions& options);
+
+  // Solves one epoch of every receiver given (ids unique; their time tags within
+  // options.dd.max_epoch_offset_s of each other for the double differences: receivers further
+  // apart neither help nor are helped). Results in the order of `receivers`. Keeps, per
+  // receiver id, its last fix as the next epoch's starting point (it changes nothing but the
+  // iterations).
+  std::vector<ReceiverEpochResult> SolveEpoch(std::span<const ReceiverEpochInput> receivers,
+                                              const gnss::NavData& nav);
+
+  const CollabOptions& options() const { return options_; }
+
+ private:
+  // map_consistent_dd for the rover of one epoch against one helper; sets *rover_pos_ecef to
+  // the accepted set's DD fix.
+  LosSetSearch SearchLosSet(const ReceiverEpochInput& rover_in,
+                            const ReceiverEpochResult& rover,
+                            const ReceiverEpochInput& helper_in,
+                            const std::set<gnss::SatId>& helper_kept,
+                            const Eigen::Vector3d& helper_pos_ecef,
+                            const gnss::NavData& nav,
+                            Eigen::Vector3d* rover_pos_ecef);
+
+  const raytrace::Scene& scene_;
+  const aiding::ErrorMap& map_;
+  CollabOptions options_;
+  aiding::AidedSolver aided_;
+  aiding::CandidateGrid dd_grid_;  // map_consistent_dd's lattice (its own radius and cache)
+  gnss::SppSolver ls_;
+  gnss::DoubleDifferenceSolver dd_;
+  std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
+};
+
+}  // namespace canyon::collab

@@ -1,0 +1,432 @@
+// Collaborative positioning at one epoch: layer one per receiver, CP-3DMA and CP-DD2CC
+// (collaborative.h; docs/collab.md).
+#include "canyon/collab/collaborative.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numeric>
+#include <set>
+
+#include "canyon/gnss/frames.h"
+
+namespace canyon::collab {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The satellites a receiver kept in layer one: those its final solution used.
+std::set<gnss::SatId> UsedSatellites(const gnss::SppSolution& s) {
+  return {s.used.begin(), s.used.end()};
+}
+
+std::vector<gnss::CodeMeasurement> Keep(std::span<const gnss::CodeMeasurement> all,
+                                        const std::set<gnss::SatId>& kept) {
+  std::vector<gnss::CodeMeasurement> out;
+  out.reserve(kept.size());
+  for (const gnss::CodeMeasurement& m : all) {
+    if (kept.count(m.sat)) out.push_back(m);
+  }
+  return out;
+}
+
+// Horizontal variance (m^2) of a solution's ENU covariance.
+double HorizontalVariance_m2(const gnss::SppSolution& s) {
+  const Eigen::Matrix3d c = s.PosCovEnu();
+  return c(0, 0) + c(1, 1);
+}
+
+double HorizontalDistance_m(const Eigen::Vector3d& a_ecef, const Eigen::Vector3d& b_ecef) {
+  const gnss::LocalEnuFrame frame(gnss::GeodeticFromEcef(b_ecef));
+  return frame.EnuFromEcef(a_ecef).head<2>().norm();
+}
+
+std::string Fixed(double v, int decimals) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+// The DD baseline from a helper (base) to a receiver (rover) over the satellites both kept in
+// layer one; the candidate is the rover position the baseline gives.
+HelperContribution Baseline(const gnss::DoubleDifferenceSolver& dd,
+                            const ReceiverEpochInput& rover_in,
+                            const std::set<gnss::SatId>& rover_kept,
+                            const Eigen::Vector3d& rover_apriori_ecef,
+                            const ReceiverEpochInput& helper_in,
+                            const std::set<gnss::SatId>& helper_kept,
+                            const Eigen::Vector3d& helper_pos_ecef,
+                            const gnss::NavData& nav,
+                            gnss::DdSolution* solution_out = nullptr) {
+  HelperContribution c;
+  c.helper_id = helper_in.id;
+  c.helper_pos_ecef = helper_pos_ecef;
+  const std::vector<gnss::CodeMeasurement> rover_m = Keep(rover_in.measurements, rover_kept);
+  const std::vector<gnss::CodeMeasurement> helper_m = Keep(helper_in.measurements, helper_kept);
+  const gnss::DdSolution s = dd.Solve({rover_in.rx_time, rover_m, rover_apriori_ecef},
+                                      {helper_in.rx_time, helper_m, helper_pos_ecef},
+                                      nav);
+  c.dd_status = s.status;
+  c.num_dds = static_cast<int>(s.dds.size());
+  for (const gnss::DdExclusion& x : s.excluded) c.dd_excluded.push_back(x.sat);
+  if (gnss::HasBaseline(s.status)) {
+    c.candidate_pos_ecef = s.rover_pos_ecef;
+    if (s.status == gnss::DdStatus::kFaultNotIsolated) {
+      c.note = "no baseline: the DD consistency check could not isolate the fault";
+    }
+  } else {
+    c.note = "no baseline: " + std::string(gnss::ToString(s.status));
+    if (!s.error.empty()) c.note += " (" + s.error + ")";
+  }
+  if (solution_out != nullptr) *solution_out = s;
+  return c;
+}
+
+// Weighted mean of the used candidates; nullopt when none is used.
+std::optional<Eigen::Vector3d> WeightedMean(const std::vector<HelperContribution>& helpers) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double weights = 0.0;
+  for (const HelperContribution& h : helpers) {
+    if (!h.used) continue;
+    sum += h.weight * h.candidate_pos_ecef;
+    weights += h.weight;
+  }
+  if (!(weights > 0)) return std::nullopt;
+  return Eigen::Vector3d(sum / weights);
+}
+
+// Drops the candidates that disagree with the others (CollabOptions::helper_agreement_m).
+void DropDisagreeing(std::vector<HelperContribution>& helpers,
+                     const std::vector<double>& predicted_error_m,
+                     double agreement_m) {
+  std::vector<std::size_t> usable;
+  for (std::size_t i = 0; i < helpers.size(); ++i) {
+    if (helpers[i].used) usable.push_back(i);
+  }
+  if (usable.size() < 2) return;
+  if (usable.size() == 2) {
+    const std::size_t a = usable[0], b = usable[1];
+    const double d_m = HorizontalDistance_m(helpers[a].candidate_pos_ecef,
+                                            helpers[b].candidate_pos_ecef);
+    if (d_m <= agreement_m) return;
+    const std::size_t worse = predicted_error_m[a] <= predicted_error_m[b] ? b : a;
+    const std::size_t better = worse == a ? b : a;
+    helpers[worse].used = false;
+    helpers[worse].note = "disagrees: " + Fixed(d_m, 1) + " m from " +
+                          helpers[better].helper_id +
+                          "'s candidate, whose helper has the lower predicted error";
+    return;
+  }
+  // Three or more: component-wise median (ECEF) as the centre.
+  Eigen::Vector3d centre;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> v;
+    for (const std::size_t i : usable) v.push_back(helpers[i].candidate_pos_ecef[k]);
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    centre[k] = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  }
+  for (const std::size_t i : usable) {
+    const double d_m = HorizontalDistance_m(helpers[i].candidate_pos_ecef, centre);
+    if (d_m > agreement_m) {
+      helpers[i].used = false;
+      helpers[i].note = "disagrees: " + Fixed(d_m, 1) + " m from the helpers' median";
+    }
+  }
+}
+
+}  // namespace
+
+std::string_view ToString(CollabStatus status) {
+  switch (status) {
+    case CollabStatus::kOwn:
+      return "own";
+    case CollabStatus::kCorrected:
+      return "corrected";
+    case CollabStatus::kNoHelper:
+      return "no-helper";
+    case CollabStatus::kNoFix:
+      return "no-fix";
+  }
+  return "?";
+}
+
+std::string CollabOptions::Validate() const {
+  if (std::string e = aided.Validate(); !e.empty()) return e;
+  if (std::string e = ls.Validate(); !e.empty()) return e;
+  if (std::string e = dd.Validate(); !e.empty()) return e;
+  if (max_helpers < 1) {
+    return "CollabOptions::max_helpers = " + std::to_string(max_helpers) + ", must be >= 1";
+  }
+  if (!(min_helper_error_m > 0 && std::isfinite(min_helper_error_m))) {
+    return "CollabOptions::min_helper_error_m = " + Fixed(min_helper_error_m, 3) +
+           ", must be > 0";
+  }
+  if (!(helper_agreement_m > 0 && std::isfinite(helper_agreement_m))) {
+    return "CollabOptions::helper_agreement_m = " + Fixed(helper_agreement_m, 3) +
+           ", must be > 0";
+  }
+  if (!(map_dd_radius_m > 0 && map_dd_radius_m <= 1000.0)) {
+    return "CollabOptions::map_dd_radius_m = " + Fixed(map_dd_radius_m, 3) +
+           ", must be in (0, 1000]";
+  }
+  if (map_dd_max_sets < 1) {
+    return "CollabOptions::map_dd_max_sets = " + std::to_string(map_dd_max_sets) +
+           ", must be >= 1";
+  }
+  return "";
+}
+
+CollaborativeSolver::CollaborativeSolver(const raytrace::Scene& scene,
+                                         const aiding::ErrorMap& map,
+                                         const CollabOptions& options)
+    : scene_(scene),
+      map_(map),
+      options_(options),
+      aided_(scene, [&] {
+        aiding::AidedOptions a = options.aided;
+        a.method = aiding::AidedMethod::kSdmNeWls;
+        return a;
+      }()),
+      dd_grid_(scene, [&] {
+        aiding::CandidateGridOptions g = options.aided.sdm.grid;
+        g.radius_m = options.map_dd_radius_m;
+        return g;
+      }()),
+      ls_(options.ls),
+      dd_(options.dd) {
+  assert(options_.Validate().empty());
+  options_.aided.method = aiding::AidedMethod::kSdmNeWls;
+}
+
+LosSetSearch CollaborativeSolver::SearchLosSet(const ReceiverEpochInput& rover_in,
+                                               const ReceiverEpochResult& rover,
+                                               const ReceiverEpochInput& helper_in,
+                                               const std::set<gnss::SatId>& helper_kept,
+                                               const Eigen::Vector3d& helper_pos_ecef,
+                                               const gnss::NavData& nav,
+                                               Eigen::Vector3d* rover_pos_ecef) {
+  LosSetSearch search;
+  search.tried = true;
+  aiding::ShadowMatcher& matcher = aided_.matcher();
+  const gnss::LocalEnuFrame& frame = matcher.frame();
+  const Eigen::Vector3d centre_enu = frame.EnuFromEcef(*rover.sdm_pos_ecef);
+  const std::vector<aiding::Candidate> cands =
+      dd_grid_.Around(centre_enu.head<2>(), matcher.CandidateUp(centre_enu.z()));
+  search.candidates = static_cast<int>(cands.size());
+  // The tracked satellites of the rover, with their directions.
+  std::vector<const aiding::ObservedSatellite*> tracked;
+  for (const aiding::ObservedSatellite& o : rover.aided.satellites) {
+    if (o.tracked) tracked.push_back(&o);
+  }
+  // Distinct predicted line-of-sight sets (as bit patterns over `tracked`).
+  std::map<std::vector<bool>, std::vector<std::size_t>> sets;
+  std::vector<const std::vector<bool>*> set_of(cands.size());
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    std::vector<bool> los(tracked.size());
+    for (std::size_t k = 0; k < tracked.size(); ++k) {
+      los[k] = !cands[i].skymask->IsBlocked(tracked[k]->azel);
+    }
+    auto it = sets.try_emplace(std::move(los)).first;
+    it->second.push_back(i);
+    set_of[i] = &it->first;
+  }
+  search.distinct_sets = static_cast<int>(sets.size());
+  // Try the sets in the order of their best candidate's shadow-matching score (the C/N0 says
+  // which places are plausible), each once.
+  std::vector<double> score(cands.size());
+  for (std::size_t i = 0; i < cands.size(); ++i) {
+    score[i] = aiding::CandidateScore(*cands[i].skymask, rover.aided.satellites,
+                                      options_.aided.sdm.boundary_margin_rad);
+  }
+  std::vector<std::size_t> by_score(cands.size());
+  std::iota(by_score.begin(), by_score.end(), 0);
+  std::stable_sort(by_score.begin(), by_score.end(),
+                   [&](std::size_t x, std::size_t y) { return score[x] > score[y]; });
+  std::set<const std::vector<bool>*> tried;
+  const auto difference = [](const std::vector<bool>& x, const std::vector<bool>& y) {
+    int d = 0;
+    for (std::size_t k = 0; k < x.size(); ++k) d += x[k] != y[k];
+    return d;
+  };
+  for (const std::size_t first : by_score) {
+    if (search.sets_tried >= options_.map_dd_max_sets) break;
+    const std::vector<bool>& los = *set_of[first];
+    if (!tried.insert(&los).second) continue;
+    std::set<gnss::SatId> kept;
+    for (std::size_t k = 0; k < tracked.size(); ++k) {
+      if (los[k]) kept.insert(tracked[k]->sat);
+    }
+    if (kept.size() < 4) continue;
+    const std::vector<std::size_t>& members = sets.at(los);
+    Eigen::Vector3d centroid_enu = Eigen::Vector3d::Zero();
+    for (const std::size_t i : members) centroid_enu += cands[i].pos_enu;
+    centroid_enu /= static_cast<double>(members.size());
+    gnss::DdSolution dd;
+    ++search.sets_tried;
+    Baseline(dd_, rover_in, kept, frame.EcefFromEnu(centroid_enu), helper_in, helper_kept,
+             helper_pos_ecef, nav, &dd);
+    if (dd.status != gnss::DdStatus::kConverged || dd.redundancy < 1) continue;
+    // Where the fix lands: the nearest candidate must predict nearly the same set.
+    const Eigen::Vector2d fix_en = frame.EnuFromEcef(dd.rover_pos_ecef).head<2>();
+    std::size_t nearest = 0;
+    double nearest_m = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < cands.size(); ++i) {
+      const double d_m = (cands[i].pos_enu.head<2>() - fix_en).norm();
+      if (d_m < nearest_m) nearest_m = d_m, nearest = i;
+    }
+    if (nearest_m > dd_grid_.options().spacing_m ||
+        difference(*set_of[nearest], los) > options_.map_dd_max_set_difference) {
+      continue;
+    }
+    search.found = true;
+    search.satellites.assign(kept.begin(), kept.end());
+    *rover_pos_ecef = dd.rover_pos_ecef;
+    break;
+  }
+  return search;
+}
+
+std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
+    std::span<const ReceiverEpochInput> receivers, const gnss::NavData& nav) {
+  const std::size_t n = receivers.size();
+  std::vector<ReceiverEpochResult> out(n);
+
+  // Layer one, receiver by receiver.
+  std::vector<std::set<gnss::SatId>> kept_3dma(n), kept_dd2cc(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const ReceiverEpochInput& in = receivers[i];
+    ReceiverEpochResult& r = out[i];
+    r.id = in.id;
+    r.rx_time = in.rx_time;
+    std::optional<Eigen::Vector3d> start;
+    if (const auto it = last_fix_ecef_.find(in.id); it != last_fix_ecef_.end()) start = it->second;
+    r.ls = ls_.Solve(in.rx_time, in.measurements, nav, start);
+    r.aided = aided_.Solve(in.rx_time, in.measurements, nav, start);
+    if (gnss::HasPosition(r.aided.initial.status)) {
+      last_fix_ecef_[in.id] = r.aided.initial.rx_pos_ecef;
+      r.sdm_pos_ecef = r.aided.matched() ? r.aided.sdm.pos_ecef : r.aided.initial.rx_pos_ecef;
+      kept_dd2cc[i] = UsedSatellites(r.aided.initial);
+      kept_3dma[i] = gnss::HasPosition(r.aided.solution.status)
+                         ? UsedSatellites(r.aided.solution)
+                         : kept_dd2cc[i];
+    }
+    r.predicted_error_m = kNaN;
+    if (r.sdm_pos_ecef) {
+      r.predicted =
+          map_.Lookup(gnss::GeodeticFromEcef(*r.sdm_pos_ecef), aiding::LookupMethod::kBilinear);
+      if (r.predicted && r.predicted->state == aiding::PointState::kFix) {
+        r.predicted_error_m = r.predicted->error_m;
+        r.predicted_class = r.predicted->error_class;
+      }
+      if (options_.class_at_worst_of_sdm_and_fix && r.aided.matched()) {
+        const std::optional<aiding::ErrorLookup> at_fix = map_.Lookup(
+            gnss::GeodeticFromEcef(r.aided.initial.rx_pos_ecef), aiding::LookupMethod::kBilinear);
+        if (!at_fix || at_fix->state != aiding::PointState::kFix) {
+          r.predicted_error_m = kNaN;
+          r.predicted_class = aiding::ErrorClass::kBad;
+        } else if (std::isfinite(r.predicted_error_m) && at_fix->error_m > r.predicted_error_m) {
+          r.predicted_error_m = at_fix->error_m;
+          r.predicted_class = at_fix->error_class;
+        }
+      }
+    }
+  }
+
+  // CP-3DMA: the bad (and optionally medium) receivers from the good (optionally medium) ones.
+  const auto helps = [&](const ReceiverEpochResult& r) {
+    return r.sdm_pos_ecef && std::isfinite(r.predicted_error_m) &&
+           (r.predicted_class == aiding::ErrorClass::kGood ||
+            (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium));
+  };
+  const auto helped = [&](const ReceiverEpochResult& r) {
+    return r.predicted_class == aiding::ErrorClass::kBad ||
+           (options_.medium_helped && r.predicted_class == aiding::ErrorClass::kMedium);
+  };
+  for (std::size_t b = 0; b < n; ++b) {
+    ReceiverEpochResult& r = out[b];
+    CollabSolution& s = r.cp_3dma;
+    if (r.sdm_pos_ecef) {
+      s.status = CollabStatus::kOwn;
+      s.pos_ecef = *r.sdm_pos_ecef;
+    }
+    if (!helped(r) || !r.sdm_pos_ecef) continue;
+    std::vector<std::size_t> candidates;
+    for (std::size_t h = 0; h < n; ++h) {
+      if (h != b && helps(out[h])) candidates.push_back(h);
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), [&](std::size_t x, std::size_t y) {
+      return out[x].predicted_error_m < out[y].predicted_error_m;
+    });
+    if (candidates.size() > static_cast<std::size_t>(options_.max_helpers)) {
+      candidates.resize(static_cast<std::size_t>(options_.max_helpers));
+    }
+    Eigen::Vector3d rover_apriori_ecef = *r.sdm_pos_ecef;
+    if (options_.map_consistent_dd && !candidates.empty()) {
+      const std::size_t h0 = candidates.front();
+      s.los_set = SearchLosSet(receivers[b], r, receivers[h0], kept_3dma[h0],
+                               *out[h0].sdm_pos_ecef, nav, &rover_apriori_ecef);
+      if (!s.los_set.found) {
+        // No set the city and the measurements agree on: a baseline over the layer-one set
+        // would carry the receiver's NLOS errors into the correction. Keep its own position.
+        s.status = CollabStatus::kNoHelper;
+        continue;
+      }
+      kept_3dma[b] = {s.los_set.satellites.begin(), s.los_set.satellites.end()};
+    }
+    std::vector<double> helper_error_m;
+    for (const std::size_t h : candidates) {
+      HelperContribution c = Baseline(dd_, receivers[b], kept_3dma[b], rover_apriori_ecef,
+                                      receivers[h], kept_3dma[h], *out[h].sdm_pos_ecef, nav);
+      c.used = c.dd_status == gnss::DdStatus::kConverged;
+      const double e_m = std::max(out[h].predicted_error_m, options_.min_helper_error_m);
+      c.weight = c.used ? 1.0 / (e_m * e_m) : 0.0;
+      s.helpers.push_back(std::move(c));
+      helper_error_m.push_back(out[h].predicted_error_m);
+    }
+    DropDisagreeing(s.helpers, helper_error_m, options_.helper_agreement_m);
+    if (const auto mean = WeightedMean(s.helpers)) {
+      s.status = CollabStatus::kCorrected;
+      s.pos_ecef = *mean;
+    } else {
+      s.status = CollabStatus::kNoHelper;
+    }
+  }
+
+  // CP-DD2CC: every receiver from every other one, with its own fix, by inverse variances.
+  for (std::size_t b = 0; b < n; ++b) {
+    ReceiverEpochResult& r = out[b];
+    CollabSolution& s = r.cp_dd2cc;
+    if (!gnss::HasPosition(r.aided.initial.status)) continue;
+    const gnss::SppSolution& own = r.aided.initial;
+    const double own_var_m2 = std::max(HorizontalVariance_m2(own), 1e-6);
+    Eigen::Vector3d sum = own.rx_pos_ecef / own_var_m2;
+    double weights = 1.0 / own_var_m2;
+    for (std::size_t h = 0; h < n; ++h) {
+      if (h == b || !gnss::HasPosition(out[h].aided.initial.status)) continue;
+      const gnss::SppSolution& helper = out[h].aided.initial;
+      gnss::DdSolution dd;
+      HelperContribution c = Baseline(dd_, receivers[b], kept_dd2cc[b], own.rx_pos_ecef,
+                                      receivers[h], kept_dd2cc[h], helper.rx_pos_ecef, nav, &dd);
+      c.used = c.dd_status == gnss::DdStatus::kConverged;
+      if (c.used) {
+        const double var_m2 = std::max(
+            HorizontalVariance_m2(helper) + dd.baseline_cov_enu(0, 0) + dd.baseline_cov_enu(1, 1),
+            1e-6);
+        c.weight = 1.0 / var_m2;
+        sum += c.weight * c.candidate_pos_ecef;
+        weights += c.weight;
+      }
+      s.helpers.push_back(std::move(c));
+    }
+    const bool any = std::any_of(s.helpers.begin(), s.helpers.end(),
+                                 [](const HelperContribution& c) { return c.used; });
+    s.status = any ? CollabStatus::kCorrected : CollabStatus::kNoHelper;
+    s.pos_ecef = sum / weights;
+  }
+  return out;
+}
+
+}  // namespace canyon::collab
