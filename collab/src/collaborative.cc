@@ -168,13 +168,14 @@ std::string CollabOptions::Validate() const {
     return "CollabOptions::helper_agreement_m = " + Fixed(helper_agreement_m, 3) +
            ", must be > 0";
   }
-  if (!(map_dd_radius_m > 0 && map_dd_radius_m <= 1000.0)) {
-    return "CollabOptions::map_dd_radius_m = " + Fixed(map_dd_radius_m, 3) +
+  if (!(dd_match_radius_m > 0 && dd_match_radius_m <= 1000.0)) {
+    return "CollabOptions::dd_match_radius_m = " + Fixed(dd_match_radius_m, 3) +
            ", must be in (0, 1000]";
   }
-  if (map_dd_max_sets < 1) {
-    return "CollabOptions::map_dd_max_sets = " + std::to_string(map_dd_max_sets) +
-           ", must be >= 1";
+  if (!(dd_match.sigma_m > 0 && dd_match.truncation > 0 && dd_match.nlos_cost >= 0 &&
+        dd_match.tie >= 0 && dd_match.min_satellites >= 2)) {
+    return "CollabOptions::dd_match: need sigma_m > 0, truncation > 0, nlos_cost >= 0, "
+           "tie >= 0, min_satellites >= 2";
   }
   return "";
 }
@@ -192,101 +193,13 @@ CollaborativeSolver::CollaborativeSolver(const raytrace::Scene& scene,
       }()),
       dd_grid_(scene, [&] {
         aiding::CandidateGridOptions g = options.aided.sdm.grid;
-        g.radius_m = options.map_dd_radius_m;
+        g.radius_m = options.dd_match_radius_m;
         return g;
       }()),
       ls_(options.ls),
       dd_(options.dd) {
   assert(options_.Validate().empty());
   options_.aided.method = aiding::AidedMethod::kSdmNeWls;
-}
-
-LosSetSearch CollaborativeSolver::SearchLosSet(const ReceiverEpochInput& rover_in,
-                                               const ReceiverEpochResult& rover,
-                                               const ReceiverEpochInput& helper_in,
-                                               const std::set<gnss::SatId>& helper_kept,
-                                               const Eigen::Vector3d& helper_pos_ecef,
-                                               const gnss::NavData& nav,
-                                               Eigen::Vector3d* rover_pos_ecef) {
-  LosSetSearch search;
-  search.tried = true;
-  aiding::ShadowMatcher& matcher = aided_.matcher();
-  const gnss::LocalEnuFrame& frame = matcher.frame();
-  const Eigen::Vector3d centre_enu = frame.EnuFromEcef(*rover.sdm_pos_ecef);
-  const std::vector<aiding::Candidate> cands =
-      dd_grid_.Around(centre_enu.head<2>(), matcher.CandidateUp(centre_enu.z()));
-  search.candidates = static_cast<int>(cands.size());
-  // The tracked satellites of the rover, with their directions.
-  std::vector<const aiding::ObservedSatellite*> tracked;
-  for (const aiding::ObservedSatellite& o : rover.aided.satellites) {
-    if (o.tracked) tracked.push_back(&o);
-  }
-  // Distinct predicted line-of-sight sets (as bit patterns over `tracked`).
-  std::map<std::vector<bool>, std::vector<std::size_t>> sets;
-  std::vector<const std::vector<bool>*> set_of(cands.size());
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    std::vector<bool> los(tracked.size());
-    for (std::size_t k = 0; k < tracked.size(); ++k) {
-      los[k] = !cands[i].skymask->IsBlocked(tracked[k]->azel);
-    }
-    auto it = sets.try_emplace(std::move(los)).first;
-    it->second.push_back(i);
-    set_of[i] = &it->first;
-  }
-  search.distinct_sets = static_cast<int>(sets.size());
-  // Try the sets in the order of their best candidate's shadow-matching score (the C/N0 says
-  // which places are plausible), each once.
-  std::vector<double> score(cands.size());
-  for (std::size_t i = 0; i < cands.size(); ++i) {
-    score[i] = aiding::CandidateScore(*cands[i].skymask, rover.aided.satellites,
-                                      options_.aided.sdm.boundary_margin_rad);
-  }
-  std::vector<std::size_t> by_score(cands.size());
-  std::iota(by_score.begin(), by_score.end(), 0);
-  std::stable_sort(by_score.begin(), by_score.end(),
-                   [&](std::size_t x, std::size_t y) { return score[x] > score[y]; });
-  std::set<const std::vector<bool>*> tried;
-  const auto difference = [](const std::vector<bool>& x, const std::vector<bool>& y) {
-    int d = 0;
-    for (std::size_t k = 0; k < x.size(); ++k) d += x[k] != y[k];
-    return d;
-  };
-  for (const std::size_t first : by_score) {
-    if (search.sets_tried >= options_.map_dd_max_sets) break;
-    const std::vector<bool>& los = *set_of[first];
-    if (!tried.insert(&los).second) continue;
-    std::set<gnss::SatId> kept;
-    for (std::size_t k = 0; k < tracked.size(); ++k) {
-      if (los[k]) kept.insert(tracked[k]->sat);
-    }
-    if (kept.size() < 4) continue;
-    const std::vector<std::size_t>& members = sets.at(los);
-    Eigen::Vector3d centroid_enu = Eigen::Vector3d::Zero();
-    for (const std::size_t i : members) centroid_enu += cands[i].pos_enu;
-    centroid_enu /= static_cast<double>(members.size());
-    gnss::DdSolution dd;
-    ++search.sets_tried;
-    Baseline(dd_, rover_in, kept, frame.EcefFromEnu(centroid_enu), helper_in, helper_kept,
-             helper_pos_ecef, nav, &dd);
-    if (dd.status != gnss::DdStatus::kConverged || dd.redundancy < 1) continue;
-    // Where the fix lands: the nearest candidate must predict nearly the same set.
-    const Eigen::Vector2d fix_en = frame.EnuFromEcef(dd.rover_pos_ecef).head<2>();
-    std::size_t nearest = 0;
-    double nearest_m = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < cands.size(); ++i) {
-      const double d_m = (cands[i].pos_enu.head<2>() - fix_en).norm();
-      if (d_m < nearest_m) nearest_m = d_m, nearest = i;
-    }
-    if (nearest_m > dd_grid_.options().spacing_m ||
-        difference(*set_of[nearest], los) > options_.map_dd_max_set_difference) {
-      continue;
-    }
-    search.found = true;
-    search.satellites.assign(kept.begin(), kept.end());
-    *rover_pos_ecef = dd.rover_pos_ecef;
-    break;
-  }
-  return search;
 }
 
 std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
@@ -363,19 +276,43 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
     if (candidates.size() > static_cast<std::size_t>(options_.max_helpers)) {
       candidates.resize(static_cast<std::size_t>(options_.max_helpers));
     }
-    Eigen::Vector3d rover_apriori_ecef = *r.sdm_pos_ecef;
-    if (options_.map_consistent_dd && !candidates.empty()) {
-      const std::size_t h0 = candidates.front();
-      s.los_set = SearchLosSet(receivers[b], r, receivers[h0], kept_3dma[h0],
-                               *out[h0].sdm_pos_ecef, nav, &rover_apriori_ecef);
-      if (!s.los_set.found) {
-        // No set the city and the measurements agree on: a baseline over the layer-one set
-        // would carry the receiver's NLOS errors into the correction. Keep its own position.
-        s.status = CollabStatus::kNoHelper;
-        continue;
+    if (options_.dd_shadow_matching) {
+      // The helpers' single differences and the city together (dd_shadow_matching.h).
+      std::vector<DdMatchReceiver> helpers;
+      for (const std::size_t h : candidates) {
+        helpers.push_back({receivers[h].rx_time, receivers[h].measurements, kept_3dma[h],
+                           *out[h].sdm_pos_ecef});
+        HelperContribution c;
+        c.helper_id = receivers[h].id;
+        c.helper_pos_ecef = *out[h].sdm_pos_ecef;
+        c.note = "single differences in the DD shadow matching";
+        s.helpers.push_back(std::move(c));
       }
-      kept_3dma[b] = {s.los_set.satellites.begin(), s.los_set.satellites.end()};
+      aiding::ShadowMatcher& matcher = aided_.matcher();
+      const Eigen::Vector3d centre_enu = matcher.frame().EnuFromEcef(*r.sdm_pos_ecef);
+      const std::vector<aiding::Candidate> lattice =
+          dd_grid_.Around(centre_enu.head<2>(), matcher.CandidateUp(centre_enu.z()));
+      // Layer one's FDE of the rover only (its skymask exclusion is what the search replaces).
+      const std::set<gnss::SatId> fde_excluded(r.aided.initial.excluded.begin(),
+                                               r.aided.initial.excluded.end());
+      std::set<gnss::SatId> usable;
+      for (const gnss::CodeMeasurement& m : receivers[b].measurements) {
+        if (!fde_excluded.count(m.sat)) usable.insert(m.sat);
+      }
+      const DdMatchReceiver rover{receivers[b].rx_time, receivers[b].measurements, usable,
+                                  *r.sdm_pos_ecef};
+      s.dd_match = DdShadowMatch(lattice, matcher.frame(), r.aided.satellites, rover, helpers,
+                                 nav, options_.dd_match);
+      if (s.dd_match.matched && s.dd_match.num_helpers > 0) {
+        s.status = CollabStatus::kCorrected;
+        s.pos_ecef = s.dd_match.pos_ecef;
+        for (HelperContribution& c : s.helpers) c.used = true;
+      } else {
+        s.status = CollabStatus::kNoHelper;
+      }
+      continue;
     }
+    const Eigen::Vector3d rover_apriori_ecef = *r.sdm_pos_ecef;
     std::vector<double> helper_error_m;
     for (const std::size_t h : candidates) {
       HelperContribution c = Baseline(dd_, receivers[b], kept_3dma[b], rover_apriori_ecef,

@@ -36,6 +36,7 @@
 #include "canyon/aiding/aided_solver.h"
 #include "canyon/aiding/candidate_grid.h"
 #include "canyon/aiding/errormap.h"
+#include "canyon/collab/dd_shadow_matching.h"
 #include "canyon/gnss/double_difference.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/measurement.h"
@@ -79,23 +80,17 @@ struct CollabOptions {
   // than this (horizontally) from the candidates' component-wise median are dropped; with two
   // that disagree by more, the one of the helper with the lower predicted error is kept.
   double helper_agreement_m = 10.0;
-  // The corrected receiver's layer one, evaluated with the double differences: its skymask NLOS
+  // Where the corrected receiver is, from the city and the helpers together: its skymask NLOS
   // exclusion at the SDM position is only as good as that position, which for a bad receiver
-  // is tens of metres off. Instead, over the candidates within map_dd_radius_m of its SDM
-  // position (the shadow-matching lattice and skymasks), each distinct set of satellites the
-  // city predicts in line of sight is tried: a DD fix from the best helper with that set alone
-  // is accepted when it passes the DD consistency check and lands on a candidate that predicts
-  // the same set (the city and the measurements agree); of the accepted sets the largest wins
-  // (then the lowest chi-square per redundancy), and every helper's baseline uses it. Off: the
-  // skymask exclusion at the SDM position (sdm-ne-wls's set), the paper's layer one.
-  bool map_consistent_dd = true;
-  double map_dd_radius_m = 60.0;
-  // Sets are tried in the order of their best candidate's shadow-matching score, at most this
-  // many; the first accepted one wins. A fix is accepted when the candidate it lands on (within
-  // one lattice spacing) predicts a set differing from the tried one by at most this many
-  // satellites (skymask edges are not sharp to the satellite).
-  int map_dd_max_sets = 64;
-  int map_dd_max_set_difference = 2;
+  // is tens of metres off, and a DD baseline over a wrongly chosen set carries its NLOS errors.
+  // On (default): shadow matching on the single differences against the helpers
+  // (dd_shadow_matching.h) over the SDM lattice within dd_match_radius_m of its SDM position;
+  // off: the DD baseline from each helper over the satellites both kept in layer one, averaged
+  // (the paper's r_b = r_SDM,h + dr_DD,h->b).
+  bool dd_shadow_matching = true;
+  double dd_match_radius_m = 60.0;
+  DdMatchOptions dd_match;
+
   // The class is the map's at the SDM position (the paper), or the worse of the map's at the
   // SDM position and at the WLS-FDE fix (default): a bad receiver's SDM position can land on a
   // good spot tens of metres away; only a receiver both places call good is trusted as a
@@ -127,19 +122,9 @@ struct HelperContribution {
   std::string note;   // why not, when not used ("no baseline: ...", "disagrees: ...")
 };
 
-// How the corrected receiver's satellites were chosen (CollabOptions::map_consistent_dd).
-struct LosSetSearch {
-  bool tried = false;
-  bool found = false;     // a set was accepted; else layer one's set was used
-  int candidates = 0;     // lattice points searched
-  int distinct_sets = 0;  // distinct predicted line-of-sight sets among them
-  int sets_tried = 0;     // DD fixes computed
-  std::vector<gnss::SatId> satellites;  // the accepted set
-};
-
 struct CollabSolution {
   CollabStatus status = CollabStatus::kNoFix;
-  LosSetSearch los_set;  // CP-3DMA's corrected receivers
+  DdMatchResult dd_match;  // CP-3DMA's corrected receivers, with dd_shadow_matching
   Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();  // valid unless kNoFix
   std::vector<HelperContribution> helpers;              // every helper tried, in order
 };
@@ -180,21 +165,11 @@ class CollaborativeSolver {
   const CollabOptions& options() const { return options_; }
 
  private:
-  // map_consistent_dd for the rover of one epoch against one helper; sets *rover_pos_ecef to
-  // the accepted set's DD fix.
-  LosSetSearch SearchLosSet(const ReceiverEpochInput& rover_in,
-                            const ReceiverEpochResult& rover,
-                            const ReceiverEpochInput& helper_in,
-                            const std::set<gnss::SatId>& helper_kept,
-                            const Eigen::Vector3d& helper_pos_ecef,
-                            const gnss::NavData& nav,
-                            Eigen::Vector3d* rover_pos_ecef);
-
   const raytrace::Scene& scene_;
   const aiding::ErrorMap& map_;
   CollabOptions options_;
   aiding::AidedSolver aided_;
-  aiding::CandidateGrid dd_grid_;  // map_consistent_dd's lattice (its own radius and cache)
+  aiding::CandidateGrid dd_grid_;  // dd_shadow_matching's lattice (its own radius and cache)
   gnss::SppSolver ls_;
   gnss::DoubleDifferenceSolver dd_;
   std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
