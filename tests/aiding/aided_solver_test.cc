@@ -17,11 +17,9 @@
 namespace canyon::aiding {
 namespace {
 
-using gnss::kDegToRad;
 
-const gnss::Geodetic kOrigin{22.3 * kDegToRad, 114.18 * kDegToRad, 0.0};
-// Blocks 15 m high over the 20 m street: about half of the sky hidden.
-constexpr double kCanyonHeight = 15.0;
+const gnss::Geodetic& kOrigin = testing::kCanyonOrigin;
+constexpr double kCanyonHeight = testing::kHalfSkyHeight;
 
 class AidedSolverTest : public ::testing::Test {
  protected:

@@ -17,6 +17,8 @@
 #include <Eigen/Core>
 
 #include "canyon/citymodels/city_mesh.h"
+#include "canyon/gnss/constants.h"
+#include "canyon/gnss/frames.h"
 
 namespace canyon::testing {
 
@@ -24,6 +26,10 @@ inline constexpr double kHalfStreet = 10.0;   // m
 inline constexpr double kBlockDepth = 20.0;   // m
 inline constexpr double kHalfLength = 300.0;  // m
 inline constexpr double kBlockHeight = 30.0;  // m
+// The pipelines' canyon (aided solver, NLOS exclusion): blocks this high over the 20 m street
+// hide about half of the sky, at this origin in Hong Kong.
+inline constexpr double kHalfSkyHeight = 15.0;  // m
+inline const gnss::Geodetic kCanyonOrigin{22.3 * gnss::kDegToRad, 114.18 * gnss::kDegToRad, 0.0};
 
 // A quad a-b-c-d as two triangles a-b-c and a-c-d (counter-clockwise seen from outside unless
 // the caller reverses it).
