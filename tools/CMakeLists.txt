@@ -19,8 +19,10 @@ target_link_options(canyon PRIVATE -Wl,--as-needed)
 add_executable(canyon-city src/city_main.cc src/model_command.cc src/skymask_command.cc
                            src/simulate_command.cc src/demo_command.cc
                            src/solve_command.cc src/solve_aided.cc
-                           src/errormap_command.cc
-                           src/plot_command.cc src/solution_errors.cc)
+                           src/errormap_command.cc src/errormap_files.cc
+                           src/plot_command.cc src/solution_errors.cc
+                           src/run_command.cc src/run_errormap.cc src/run_report.cc
+                           src/run_figures.cc)
 # The demo's scenario, compiled in so that `canyon demo` needs no file of the checkout.
 set(five_receivers_yaml ${PROJECT_SOURCE_DIR}/scenarios/files/five-receivers.yaml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${five_receivers_yaml})
@@ -30,7 +32,12 @@ target_include_directories(canyon-city PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(canyon-city PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(canyon-city PRIVATE canyon_tool_support canyon::gnss canyon::citymodels
                                           canyon::raytrace canyon::sim canyon::scenarios
-                                          canyon::aiding canyon::plot)
+                                          canyon::aiding canyon::collab canyon::plot)
+# `canyon run` marks the receivers on a copy of the error map's PNG (the aiding writer has no
+# hook for markers): OpenCV, already loaded by canyon::aiding and canyon::plot.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+target_include_directories(canyon-city SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(canyon-city PRIVATE ${OpenCV_LIBS})
 # `canyon errormap merge` reads the tiles' JSON metadata with yaml-cpp (JSON is YAML).
 find_package(yaml-cpp REQUIRED)
 target_link_libraries(canyon-city PRIVATE yaml-cpp)

@@ -34,11 +34,11 @@ constellations: [G, R]
 ephemeris:
   source: synthesized
 receivers:
-  - {id: RX1, model: ublox-m8t, lat_deg: 22.298332, lon_deg: 114.179559, height_m: 1.5}
-  - {id: RX2, model: ublox-m8t, lat_deg: 22.297950, lon_deg: 114.179175, height_m: 1.5}
-  - {id: RX3, model: ublox-m8t, lat_deg: 22.298299, lon_deg: 114.178953, height_m: 1.5}
-  - {id: RX4, model: ublox-m8t, lat_deg: 22.298739, lon_deg: 114.179484, height_m: 1.5}
-  - {id: RX5, model: ublox-m8t, lat_deg: 22.298650, lon_deg: 114.178760, height_m: 1.5}
+  - {id: RX1, description: "open sky (in the park)", model: ublox-m8t, lat_deg: 22.298332, lon_deg: 114.179559, height_m: 1.5}
+  - {id: RX2, description: "open sky (in the park)", model: ublox-m8t, lat_deg: 22.297950, lon_deg: 114.179175, height_m: 1.5}
+  - {id: RX3, description: "one-side building (the park's west edge)", model: ublox-m8t, lat_deg: 22.298299, lon_deg: 114.178953, height_m: 1.5}
+  - {id: RX4, description: "one-side building (the park's north edge)", model: ublox-m8t, lat_deg: 22.298739, lon_deg: 114.179484, height_m: 1.5}
+  - {id: RX5, description: "dense urban (a street canyon of mid-rise blocks)", model: ublox-m8t, lat_deg: 22.298650, lon_deg: 114.178760, height_m: 1.5}
 models:
   reflections: true
   double_reflections: false

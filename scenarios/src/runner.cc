@@ -1,7 +1,10 @@
 #include "canyon/scenarios/runner.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <Eigen/Geometry>
 
@@ -11,6 +14,7 @@
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/orbit.h"
 #include "canyon/gnss/rinex_nav.h"
+#include "canyon/gnss/rinex_obs.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/sim/constellation.h"
 #include "canyon/sim/receiver_model.h"
@@ -101,6 +105,71 @@ bool NavCoversSpan(const gnss::NavData& nav,
   return covers(s.time.start) && covers(end);
 }
 
+// The observations of the recorded receivers (nullopt for simulated ones), with the
+// satellites each excludes removed; read errors located in their own files.
+std::vector<std::optional<gnss::ObsData>> ReadRecordings(const Scenario& s,
+                                                         std::vector<gnss::Diagnostic>& errors) {
+  std::vector<std::optional<gnss::ObsData>> out(s.receivers.size());
+  for (std::size_t i = 0; i < s.receivers.size(); ++i) {
+    const ReceiverSpec& spec = s.receivers[i];
+    if (!spec.recorded()) continue;
+    auto obs = gnss::ReadRinexObsFile(spec.observations_path);
+    if (!obs.ok()) {
+      errors.insert(errors.end(), obs.errors.begin(), obs.errors.end());
+      continue;
+    }
+    if (!spec.exclude_satellites.empty()) {
+      for (gnss::ObsEpoch& e : obs.value.epochs) {
+        std::erase_if(e.sats, [&](const gnss::SatObservation& o) {
+          return std::find(spec.exclude_satellites.begin(), spec.exclude_satellites.end(),
+                           o.sat) != spec.exclude_satellites.end();
+        });
+      }
+    }
+    out[i] = std::move(obs.value);
+  }
+  return out;
+}
+
+// The span of the recordings: from the first observation epoch of any to the last, at the
+// smallest interval their headers state (else the smallest step between their epochs, else
+// 1 s). False when no recording has an observation epoch.
+bool SpanOfRecordings(const std::vector<std::optional<gnss::ObsData>>& recorded, TimeSpec& time) {
+  std::optional<gnss::GpsTime> first, last;
+  double interval_s = std::numeric_limits<double>::infinity();
+  double step_s = std::numeric_limits<double>::infinity();
+  for (const auto& obs : recorded) {
+    if (!obs) continue;
+    if (obs->header.interval_s && *obs->header.interval_s > 0.0) {
+      interval_s = std::min(interval_s, *obs->header.interval_s);
+    }
+    std::optional<gnss::GpsTime> previous;
+    for (const gnss::ObsEpoch& e : obs->epochs) {
+      if (!e.has_time || !e.IsObservation()) continue;
+      if (!first || e.time < *first) first = e.time;
+      if (!last || e.time > *last) last = e.time;
+      if (previous && e.time - *previous > 1e-3) step_s = std::min(step_s, e.time - *previous);
+      previous = e.time;
+    }
+  }
+  if (!first) return false;
+  time.start = *first;
+  time.duration_s = *last - *first;
+  time.interval_s = std::isfinite(interval_s) ? interval_s : (std::isfinite(step_s) ? step_s : 1.0);
+  return true;
+}
+
+// A recording's epochs within the run's span (time tags within kSpanTolerance_s of it), the
+// epochs without a time tag dropped.
+constexpr double kSpanTolerance_s = 0.05;
+std::size_t CutToSpan(gnss::ObsData& obs, const gnss::GpsTime& start, const gnss::GpsTime& end) {
+  std::erase_if(obs.epochs, [&](const gnss::ObsEpoch& e) {
+    return !e.has_time || e.time < start - kSpanTolerance_s || e.time > end + kSpanTolerance_s;
+  });
+  return static_cast<std::size_t>(std::count_if(
+      obs.epochs.begin(), obs.epochs.end(), [](const gnss::ObsEpoch& e) { return e.IsObservation(); }));
+}
+
 sim::ReceiverMotion MotionOf(const ReceiverSpec& spec) {
   if (spec.position) return sim::ReceiverMotion::Static(*spec.position);
   std::vector<sim::TimedPosition> points;
@@ -116,6 +185,14 @@ sim::CityPropagation PreparedScenario::city() const {
   c.facets = facets ? &*facets : nullptr;
   c.edges = edges ? &*edges : nullptr;
   return c;
+}
+
+std::vector<sim::ReceiverSetup> PreparedScenario::SimulatedReceivers() const {
+  std::vector<sim::ReceiverSetup> out;
+  for (std::size_t i = 0; i < receivers.size(); ++i) {
+    if (i >= recorded.size() || !recorded[i]) out.push_back(receivers[i]);
+  }
+  return out;
 }
 
 sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec) {
@@ -148,11 +225,22 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
   std::vector<gnss::Diagnostic>& errors = result.errors;
   const std::string& file = scenario.source_path;
 
+  // The recordings first: without a `time` in the file they give the span.
+  p.recorded = ReadRecordings(scenario, errors);
+  if (scenario.time.from_observations) {
+    if (!errors.empty()) return result;
+    if (!SpanOfRecordings(p.recorded, p.scenario.time)) {
+      errors.push_back({file, 0, "receivers", "no recording has an observation epoch"});
+      return result;
+    }
+  }
+  const TimeSpec& time = p.scenario.time;
+
   sim::SimulationOptions& o = p.options;
-  o.start = scenario.time.start;
-  o.duration_s = options.duration_s ? std::min(*options.duration_s, scenario.time.duration_s)
-                                    : scenario.time.duration_s;
-  o.interval_s = scenario.time.interval_s;
+  o.start = time.start;
+  o.duration_s =
+      options.duration_s ? std::min(*options.duration_s, time.duration_s) : time.duration_s;
+  o.interval_s = time.interval_s;
   o.systems = scenario.systems;
   o.models.reflections = scenario.models.reflections;
   o.models.double_reflections = scenario.models.double_reflections;
@@ -168,6 +256,28 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
     return result;
   }
   const gnss::GpsTime end = o.start + o.duration_s;
+  for (std::size_t i = 0; i < scenario.receivers.size(); ++i) {
+    const ReceiverSpec& spec = scenario.receivers[i];
+    const std::string field = "receivers[" + std::to_string(i) + "]";
+    if (!p.recorded[i]) continue;
+    if (CutToSpan(*p.recorded[i], o.start, end) == 0) {
+      errors.push_back({file, spec.line, field + ".observations",
+                        spec.observations_path + " has no observation epoch from " +
+                            gnss::FormatCivil(gnss::CivilFromGpsTime(o.start), 0) + " to " +
+                            gnss::FormatCivil(gnss::CivilFromGpsTime(end), 0) +
+                            " GPST (the run's span)"});
+    }
+    // A trajectory's times count from the recordings' first epoch when they give the span (the
+    // loader could not check it).
+    if (time.from_observations && spec.trajectory.size() >= 2 &&
+        !(spec.trajectory.front().t_s <= 0.0 && spec.trajectory.back().t_s >= o.duration_s)) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "covers t_s %g to %g, the recordings need 0 to %g (s since their first epoch)",
+                    spec.trajectory.front().t_s, spec.trajectory.back().t_s, o.duration_s);
+      errors.push_back({file, spec.line, field + ".trajectory", buf});
+    }
+  }
 
   p.mesh = BuildCity(scenario, errors);
   if (p.mesh) {
@@ -182,8 +292,8 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
     }
   }
 
-  p.nav = BuildNav(scenario, end, errors);
-  if (errors.empty() && !NavCoversSpan(p.nav, scenario, end, o.ephemeris)) {
+  p.nav = BuildNav(p.scenario, end, errors);
+  if (errors.empty() && !NavCoversSpan(p.nav, p.scenario, end, o.ephemeris)) {
     errors.push_back({file, 0, "ephemeris",
                       "no broadcast ephemeris of the scenario's constellations is valid at the "
                       "start and the end of the time span (" +
@@ -219,21 +329,21 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
   return result;
 }
 
-gnss::Parsed<RunResult> RunScenario(const Scenario& scenario,
-                                    const std::string& out_dir,
-                                    const RunOptions& options) {
+gnss::Parsed<RunResult> SimulatePrepared(const PreparedScenario& p,
+                                         const std::string& out_dir,
+                                         const RunOptions& options) {
   gnss::Parsed<RunResult> result;
-  const auto t0 = Clock::now();
-  gnss::Parsed<PreparedScenario> prepared = PrepareScenario(scenario, options);
-  if (!prepared.ok()) {
-    result.errors = std::move(prepared.errors);
-    return result;
-  }
-  PreparedScenario& p = prepared.value;
   RunResult& r = result.value;
   r.warnings = p.warnings;
+  const std::vector<sim::ReceiverSetup> simulated = p.SimulatedReceivers();
+  if (simulated.empty()) {
+    r.warnings.push_back("every receiver names its observations: nothing to simulate, no file "
+                         "written");
+    return result;
+  }
+  const Scenario& scenario = p.scenario;
   const auto t1 = Clock::now();
-  r.simulation = sim::Simulate(p.receivers, p.nav, p.city(), p.options, options.progress);
+  r.simulation = sim::Simulate(simulated, p.nav, p.city(), p.options, options.progress);
   const auto t2 = Clock::now();
   sim::OutputOptions out;
   if (p.mesh) out.building_names = p.mesh->building_names;
@@ -251,9 +361,24 @@ gnss::Parsed<RunResult> RunScenario(const Scenario& scenario,
     }
   }
   const auto t3 = Clock::now();
-  r.prepare_s = Seconds(t0, t1);
   r.simulate_s = Seconds(t1, t2);
   r.write_s = Seconds(t2, t3);
+  return result;
+}
+
+gnss::Parsed<RunResult> RunScenario(const Scenario& scenario,
+                                    const std::string& out_dir,
+                                    const RunOptions& options) {
+  const auto t0 = Clock::now();
+  gnss::Parsed<PreparedScenario> prepared = PrepareScenario(scenario, options);
+  if (!prepared.ok()) {
+    gnss::Parsed<RunResult> result;
+    result.errors = std::move(prepared.errors);
+    return result;
+  }
+  const auto t1 = Clock::now();
+  gnss::Parsed<RunResult> result = SimulatePrepared(prepared.value, out_dir, options);
+  result.value.prepare_s = Seconds(t0, t1);
   return result;
 }
 

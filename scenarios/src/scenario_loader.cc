@@ -347,11 +347,22 @@ void CheckTrajectorySpan(Checker& c,
   c.Error(node, field, buf);
 }
 
+// True when `node` is a non-empty list of receivers that all name their observations (the
+// scenario may then leave out `time`: the span is the recordings').
+bool EveryReceiverRecorded(const YAML::Node& node) {
+  if (!node || !node.IsSequence() || node.size() == 0) return false;
+  for (std::size_t i = 0; i < node.size(); ++i) {
+    if (!node[i].IsMap() || !node[i]["observations"]) return false;
+  }
+  return true;
+}
+
 void ReadReceivers(Checker& c,
                    const YAML::Node& node,
                    const std::string& base_dir,
                    DiagnosticSink& sink,
                    bool time_ok,
+                   bool synthesized_ephemeris,
                    Scenario& s) {
   if (!node || !node.IsSequence() || node.size() == 0) {
     c.Error(node, "receivers", "expected a non-empty list of receivers");
@@ -365,7 +376,9 @@ void ReadReceivers(Checker& c,
     c.OnlyKeys(r,
                path,
                {"id",
+                "description",
                 "model",
+                "observations",
                 "lat_deg",
                 "lon_deg",
                 "height_m",
@@ -376,6 +389,7 @@ void ReadReceivers(Checker& c,
                 "ray_combination",
                 "exclude_satellites"});
     ReceiverSpec rx;
+    rx.line = Checker::LineOf(r);
     if (const auto id = c.String(r, "id", path, true)) {
       rx.id = *id;
       if (!ids.insert(*id).second) c.Error(r["id"], path + ".id", "duplicate id '" + *id + "'");
@@ -387,6 +401,22 @@ void ReadReceivers(Checker& c,
       if (!file_safe) {
         c.Error(r["id"], path + ".id",
                 "'" + *id + "' must be 1 to 64 letters, digits, '-' or '_' (it names <id>.obs)");
+      }
+    }
+    rx.description = c.String(r, "description", path, false).value_or("");
+    if (const auto obs = c.String(r, "observations", path, false)) {
+      rx.observations_path = Resolve(base_dir, *obs);
+      std::error_code ec;
+      if (obs->empty()) {
+        c.Error(r["observations"], path + ".observations", "expected a RINEX observation file");
+      } else if (!std::filesystem::is_regular_file(rx.observations_path, ec)) {
+        c.Error(r["observations"], path + ".observations", "no such file: " + rx.observations_path);
+      }
+      if (synthesized_ephemeris) {
+        c.Error(r["observations"],
+                path + ".observations",
+                "a recorded receiver needs the broadcast ephemerides of its day: ephemeris: "
+                "{source: rinex, files: [...]}");
       }
     }
     if (const auto model = c.String(r, "model", path, false)) {
@@ -402,7 +432,11 @@ void ReadReceivers(Checker& c,
     const bool has_traj = static_cast<bool>(r["trajectory"]);
     const bool has_pos = r["lat_deg"] || r["lon_deg"] || r["height_m"];
     if (has_traj == has_pos) {
-      c.Error(r, path, "expected either lat_deg/lon_deg/height_m or trajectory");
+      c.Error(r,
+              path,
+              rx.recorded() ? "expected either lat_deg/lon_deg/height_m or trajectory (the true "
+                              "position of the recording, for its errors)"
+                            : "expected either lat_deg/lon_deg/height_m or trajectory");
     } else if (has_pos) {
       rx.position = c.Position(r, path, true);
     } else if (const auto f = c.String(r, "trajectory", path, true)) {
@@ -507,11 +541,17 @@ gnss::Parsed<Scenario> ParseScenario(std::string_view text,
   s.description = c.String(root, "description", "", false).value_or("");
   ReadCity(c, root["city"], base_dir, s.city);
   const std::size_t errors_before_time = sink.size();
-  ReadTime(c, root["time"], s.time);
-  const bool time_ok = sink.size() == errors_before_time;
+  // Without `time`, recordings give the span (checked against trajectories when prepared).
+  s.time.from_observations = !root["time"] && EveryReceiverRecorded(root["receivers"]);
+  if (!s.time.from_observations) ReadTime(c, root["time"], s.time);
+  const bool time_ok = !s.time.from_observations && sink.size() == errors_before_time;
   ReadSystems(c, root, s);
   ReadEphemeris(c, root["ephemeris"], base_dir, s.ephemeris);
-  ReadReceivers(c, root["receivers"], base_dir, sink, time_ok, s);
+  const YAML::Node ephemeris = root["ephemeris"];
+  const bool synthesized_ephemeris =
+      !ephemeris || (ephemeris.IsMap() && ephemeris["source"] && ephemeris["source"].IsScalar() &&
+                     ephemeris["source"].Scalar() == "synthesized");
+  ReadReceivers(c, root["receivers"], base_dir, sink, time_ok, synthesized_ephemeris, s);
   if (const YAML::Node m = root["models"]; m && c.IsMap(m, "models")) {
     c.OnlyKeys(m,
                "models",

@@ -25,6 +25,7 @@
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/constellation.h"
+#include "test_paths.h"
 
 namespace canyon::aiding {
 namespace {
@@ -32,12 +33,7 @@ namespace {
 using gnss::kDegToRad;
 namespace fs = std::filesystem;
 
-std::string FiveReceiversPath() {
-  return (fs::path(CANYON_TEST_DATA_DIR) / ".." / ".." / "scenarios" / "files" /
-          "five-receivers.yaml")
-      .lexically_normal()
-      .string();
-}
+std::string FiveReceiversPath() { return canyon::testing::ScenarioFile("five-receivers.yaml"); }
 
 // five-receivers.yaml prepared once (city, scene, facets, edges, ephemerides), shortened to
 // `duration_s`.

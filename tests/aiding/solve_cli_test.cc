@@ -19,7 +19,7 @@ using testing::Quoted;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 std::string GoodObsNav() {
   return "--obs " + Quoted(testing::TestDataPath("rinex/v304_mixed_events.rnx")) + " --nav " +

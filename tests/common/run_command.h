@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "test_paths.h"
+
 namespace canyon::testing {
 
 struct CommandResult {
@@ -41,5 +43,8 @@ inline CommandResult RunCommand(const std::string& command) {
 }
 
 inline std::string Quoted(const std::string& s) { return "'" + s + "'"; }
+
+// The canyon command of this build with its arguments, for RunCommand.
+inline std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
 
 }  // namespace canyon::testing

@@ -23,6 +23,13 @@ inline bool SharedDataPresent(const std::string& relative) {
 
 inline std::string CanyonBinary() { return CANYON_BINARY; }
 
+// A scenario file of the repository (scenarios/files), found from the test data folder.
+inline std::string ScenarioFile(const std::string& name) {
+  return (std::filesystem::path(CANYON_TEST_DATA_DIR) / ".." / ".." / "scenarios" / "files" / name)
+      .lexically_normal()
+      .string();
+}
+
 }  // namespace canyon::testing
 
 // Skips the current test with a clear message when a real-data file is absent.

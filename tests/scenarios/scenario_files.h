@@ -7,14 +7,9 @@
 #include <string>
 
 #include "canyon/scenarios/scenario.h"
+#include "test_paths.h"
 
 namespace canyon::testing {
-
-inline std::string ScenarioFile(const std::string& name) {
-  return (std::filesystem::path(CANYON_TEST_DATA_DIR) / ".." / ".." / "scenarios" / "files" / name)
-      .lexically_normal()
-      .string();
-}
 
 // A repository scenario as LoadScenarioFile reads it, except that its paths into the shared
 // data (written `../../../shared/data/...`, right for a checkout beside ../shared) point into

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include "canyon/gnss/constants.h"
+#include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "rtklib_peer.h"
+#include "run_command.h"
 
 namespace canyon::scenarios {
 namespace {
@@ -182,6 +184,136 @@ TEST(ScenarioLoader, MissingFileAndCityRules) {
             (std::vector<std::string>{
                 "c.yaml:2: city.generate.preset: expected hongkong, manhattan or open, got 'tokyo'",
                 "c.yaml:2: city.origin: missing (a generated city needs its origin)"}));
+}
+
+// Recorded receivers (docs/scenario.md, "Recorded receivers"): a receiver names its RINEX
+// observation file and its true position; with only such receivers, `time` may be left out.
+TEST(ScenarioLoader, RecordedReceiversNameTheirObservations) {
+  const auto dir = canyon::testing::MakeTempDir("scenario-recorded");
+  std::ofstream(dir / "a.obs") << "not read by the loader\n";
+  std::ofstream(dir / "b.obs") << "not read by the loader\n";
+  std::ofstream(dir / "brdc.nav") << "not read by the loader\n";
+  std::ofstream(dir / "s.yaml")
+      << "name: real\n"
+         "constellations: [G]\n"
+         "ephemeris: {source: rinex, files: [brdc.nav]}\n"
+         "receivers:\n"
+         "  - {id: A, description: roof, observations: a.obs, lat_deg: 35.1, lon_deg: 139.6, "
+         "height_m: 70}\n"
+         "  - {id: B, model: geodetic, observations: b.obs, lat_deg: 35.2, lon_deg: 139.6, "
+         "height_m: 74}\n";
+  const auto s = LoadScenarioFile((dir / "s.yaml").string());
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_TRUE(s.value.time.from_observations);
+  ASSERT_EQ(s.value.receivers.size(), 2u);
+  EXPECT_TRUE(s.value.receivers[0].recorded());
+  EXPECT_EQ(s.value.receivers[0].observations_path, (dir / "a.obs").string());
+  EXPECT_EQ(s.value.receivers[0].description, "roof");
+  EXPECT_EQ(s.value.receivers[0].line, 5);
+  EXPECT_EQ(s.value.receivers[1].model, "geodetic");
+  EXPECT_EQ(s.value.receivers[1].description, "");
+}
+
+TEST(ScenarioLoader, RecordedReceiverErrorsAreLocated) {
+  const auto dir = canyon::testing::MakeTempDir("scenario-recorded-bad");
+  std::ofstream(dir / "a.obs") << "x\n";
+  const std::string yaml = (dir / "s.yaml").string();
+  std::ofstream(yaml) << "name: real\n"
+                         "receivers:\n"
+                         "  - {id: A, observations: a.obs}\n"                       // line 3
+                         "  - {id: B, observations: missing.obs, lat_deg: 35, lon_deg: 139, "
+                         "height_m: 7}\n"                                           // line 4
+                         "  - {id: C, observations: [a.obs], lat_deg: 35, lon_deg: 139, "
+                         "height_m: 7}\n";                                          // line 5
+  const auto s = LoadScenarioFile(yaml);
+  std::vector<std::string> got;
+  for (const auto& d : s.errors) got.push_back(d.ToString());
+  const std::string ephemeris =
+      "a recorded receiver needs the broadcast ephemerides of its day: ephemeris: {source: "
+      "rinex, files: [...]}";
+  const std::vector<std::string> expected = {
+      yaml + ":3: receivers[0].observations: " + ephemeris,
+      yaml + ":3: receivers[0]: expected either lat_deg/lon_deg/height_m or trajectory (the true "
+             "position of the recording, for its errors)",
+      yaml + ":4: receivers[1].observations: no such file: " + (dir / "missing.obs").string(),
+      yaml + ":4: receivers[1].observations: " + ephemeris,
+      yaml + ":5: receivers[2].observations: expected a text value",
+  };
+  EXPECT_EQ(got, expected);
+  // `time` may be left out only when every receiver is recorded.
+  const auto mixed = ParseScenario(
+      "name: mixed\nephemeris: {source: rinex, files: [/nonexistent.nav]}\nreceivers:\n"
+      "  - {id: A, observations: /nonexistent.obs, lat_deg: 1, lon_deg: 2, height_m: 3}\n"
+      "  - {id: B, lat_deg: 1, lon_deg: 2, height_m: 3}\n",
+      "m.yaml", "");
+  ASSERT_FALSE(mixed.errors.empty());
+  EXPECT_EQ(mixed.errors[0].ToString(), "m.yaml: time: missing");
+  EXPECT_FALSE(mixed.value.time.from_observations);
+}
+
+// A simulated receiver's files recorded and read back as a recording: the span comes from the
+// file, excluded satellites are removed, --duration-s cuts the epochs, nothing is simulated.
+TEST(ScenarioLoader, PreparedRecordingGivesTheSpan) {
+  const auto dir = canyon::testing::MakeTempDir("scenario-recording");
+  std::ofstream(dir / "sim.yaml")
+      << "name: sim\ntime: {start: \"2020-06-03 03:00:00\", duration_s: 10, interval_s: 2}\n"
+         "constellations: [G, R]\n"
+         "receivers: [{id: ROOF, lat_deg: 22.298332, lon_deg: 114.179559, height_m: 40}]\n";
+  const auto simulated = LoadScenarioFile((dir / "sim.yaml").string());
+  ASSERT_TRUE(simulated.ok()) << simulated.errors.front().ToString();
+  const auto run = RunScenario(simulated.value, (dir / "out").string());
+  ASSERT_TRUE(run.ok()) << run.errors.front().ToString();
+  const gnss::ObsData& written = run.value.simulation.receivers.at(0).obs;
+  ASSERT_EQ(written.epochs.size(), 6u);
+  const gnss::SatId dropped = written.epochs.front().sats.front().sat;
+
+  std::ofstream(dir / "real.yaml")
+      << "name: real\nconstellations: [G, R]\n"
+         "ephemeris: {source: rinex, files: [out/nav.rnx]}\n"
+         "receivers:\n"
+         "  - {id: REC, observations: out/ROOF.obs, lat_deg: 22.298332, lon_deg: 114.179559, "
+         "height_m: 40, exclude_satellites: ["
+      << dropped.ToString() << "]}\n";
+  const auto real = LoadScenarioFile((dir / "real.yaml").string());
+  ASSERT_TRUE(real.ok()) << real.errors.front().ToString();
+  auto prepared = PrepareScenario(real.value);
+  ASSERT_TRUE(prepared.ok()) << prepared.errors.front().ToString();
+  const PreparedScenario& p = prepared.value;
+  EXPECT_EQ(p.scenario.time.start, written.epochs.front().time);
+  EXPECT_NEAR(p.scenario.time.duration_s, written.epochs.back().time - written.epochs.front().time,
+              1e-9);
+  EXPECT_EQ(p.scenario.time.interval_s, 2.0);
+  EXPECT_EQ(p.options.start, p.scenario.time.start);
+  ASSERT_EQ(p.recorded.size(), 1u);
+  ASSERT_TRUE(p.recorded[0]);
+  EXPECT_EQ(p.recorded[0]->epochs.size(), 6u);
+  for (const gnss::ObsEpoch& e : p.recorded[0]->epochs) {
+    for (const gnss::SatObservation& o : e.sats) EXPECT_NE(o.sat, dropped);
+  }
+  EXPECT_TRUE(p.SimulatedReceivers().empty());
+  ASSERT_EQ(p.receivers.size(), 1u);  // its model and true position, for the predictions
+  EXPECT_EQ(p.receivers[0].id, "REC");
+
+  RunOptions first_4_s;
+  first_4_s.duration_s = 4.0;
+  const auto cut = PrepareScenario(real.value, first_4_s);
+  ASSERT_TRUE(cut.ok());
+  EXPECT_EQ(cut.value.recorded[0]->epochs.size(), 3u);  // 0, 2 and 4 s
+
+  // A recording outside the scenario's own span is an error located at the receiver.
+  std::string text = testing::ReadWholeFile(dir / "real.yaml");
+  text.insert(text.find("constellations"),
+              "time: {start: \"2020-06-03 04:00:00\", duration_s: 10, interval_s: 2}\n");
+  std::ofstream(dir / "late.yaml") << text;
+  const auto late = LoadScenarioFile((dir / "late.yaml").string());
+  ASSERT_TRUE(late.ok()) << late.errors.front().ToString();
+  const auto none = PrepareScenario(late.value);
+  ASSERT_EQ(none.errors.size(), 1u);
+  EXPECT_EQ(none.errors[0].ToString(),
+            (dir / "late.yaml").string() + ":6: receivers[0].observations: " +
+                (dir / "out/ROOF.obs").string() +
+                " has no observation epoch from 2020/06/03 04:00:00 to 2020/06/03 04:00:10 GPST "
+                "(the run's span)");
 }
 
 }  // namespace

@@ -25,14 +25,9 @@ using testing::ReadWholeFile;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
-std::string FiveReceivers() {
-  return Quoted(
-      (fs::path(CANYON_TEST_DATA_DIR) / ".." / ".." / "scenarios" / "files" / "five-receivers.yaml")
-          .lexically_normal()
-          .string());
-}
+std::string FiveReceivers() { return Quoted(testing::ScenarioFile("five-receivers.yaml")); }
 
 std::vector<std::vector<std::string>> CsvRows(const fs::path& path) {
   std::istringstream in(ReadWholeFile(path));

@@ -18,7 +18,7 @@ using testing::RunCommand;
 using testing::TestDataPath;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 TEST(ModelCli, HelpOnEveryLevel) {
   for (const std::string args : {"model --help", "model info --help", "model generate --help"}) {

@@ -32,7 +32,7 @@ using testing::ReadWholeFile;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 // The HK TST surveyed point.
 const gnss::Geodetic kTruth{22.299915404 * kDegToRad, 114.177707462 * kDegToRad, 4.890};

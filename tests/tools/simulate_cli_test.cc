@@ -22,7 +22,7 @@ using testing::ReadWholeFile;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;

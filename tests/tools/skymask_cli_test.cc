@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 // The data lines of an UrbanNav CSV (header checked and dropped), split into numbers.
 std::vector<std::vector<double>> ReadCsv(const fs::path& path) {

@@ -17,7 +17,7 @@ using testing::Quoted;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }
+using testing::Canyon;
 
 TEST(CanyonCli, VersionAndHelpOnEveryLevel) {
   const auto version = RunCommand(Canyon("--version"));

@@ -1,7 +1,8 @@
 // canyon-city: the subcommands of `canyon` that need the city-model and ray-tracing libraries
 // (docs/decisions/0003), or OpenCV for figures (0005). Users run them as `canyon model ...`,
-// `canyon skymask ...`, `canyon simulate ...`, `canyon plot ...`, `canyon solve --model ...`
-// (docs/decisions/0004); `canyon` replaces itself with this program, keeping the arguments.
+// `canyon skymask ...`, `canyon simulate ...`, `canyon plot ...`, `canyon run ...`,
+// `canyon solve --model ...` (docs/decisions/0004); `canyon` replaces itself with this
+// program, keeping the arguments.
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
   canyon::tools::RegisterDemo(app, registry);
   canyon::tools::RegisterErrormap(app, registry);
   canyon::tools::RegisterPlot(app, registry);
+  canyon::tools::RegisterRun(app, registry);
   canyon::tools::RegisterSolve(app, registry, canyon::tools::CityAidedSolveHooks());
   try {
     app.parse(argc, argv);

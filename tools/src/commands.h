@@ -34,5 +34,6 @@ void RegisterEphemeris(CLI::App& app, CommandRegistry& registry);  // ephemeris 
 void RegisterSimulate(CLI::App& app, CommandRegistry& registry);   // runs in canyon-city
 void RegisterErrormap(CLI::App& app, CommandRegistry& registry);   // runs in canyon-city
 void RegisterPlot(CLI::App& app, CommandRegistry& registry);       // plot errors; canyon-city
+void RegisterRun(CLI::App& app, CommandRegistry& registry);        // runs in canyon-city
 
 }  // namespace canyon::tools

@@ -1,8 +1,9 @@
-// canyon demo: the bundled demonstration on embedded defaults. The five receivers of the TST
-// experiment (Zhang, Wen & Hsu, collaborative positioning paper; scenarios/files/
-// five-receivers.yaml, compiled in) simulated in the generated Hong Kong city, written as RINEX
-// 3.04, read back and solved with SPP, one row per receiver. `--open-sky` runs the same five
-// positions on four constellations without the city (the first demo, kept for quick checks).
+// canyon demo: the bundled demonstration on embedded defaults: `canyon run` on the five
+// receivers of the TST experiment (Zhang, Wen & Hsu, collaborative positioning paper;
+// scenarios/files/five-receivers.yaml, compiled in) in the generated Hong Kong city: simulated,
+// the predicted error map, every method (ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc, cp-3dma) and
+// their errors, one row per receiver and method. `--open-sky` runs the same five positions on
+// four constellations without the city, solved with SPP (the first demo, kept for quick checks).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,13 +16,13 @@
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/gnss/spp.h"
-#include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/constellation.h"
 #include "canyon/sim/open_sky.h"
 #include "commands.h"
 #include "embedded_scenarios.h"
 #include "report.h"
+#include "run_command.h"
 
 namespace canyon::tools {
 namespace {
@@ -91,7 +92,8 @@ void PrintErrorColumns(const ErrorStats& s) {
               Median(s.horizontal_m), s.h_sum_m / n, s.v_sum_m / n);
 }
 
-// The five receivers in the generated city: the compiled-in five-receivers.yaml.
+// The five receivers in the generated city: `canyon run` on the compiled-in
+// five-receivers.yaml, into the demo's folder (docs/cli.md, "canyon demo").
 int RunCityDemo(const DemoArgs& a) {
   auto scenario = scenarios::ParseScenario(kFiveReceiversYaml, "five-receivers.yaml (built in)", ".");
   if (!scenario.ok()) {  // the file is tested; this is a build problem
@@ -99,57 +101,12 @@ int RunCityDemo(const DemoArgs& a) {
     return kExitSoftware;
   }
   scenario.value.seed = a.seed;
-  scenarios::RunOptions options;
-  options.threads = a.threads;
-  options.duration_s = a.duration_s;
-  Progress progress("canyon demo", a.quiet);
-  const std::size_t num_receivers = scenario.value.receivers.size();
-  options.progress = [&](std::size_t done, std::size_t total) {
-    progress.Update(done / num_receivers, total / num_receivers);
-  };
-  const auto run = scenarios::RunScenario(scenario.value, a.out_dir, options);
-  progress.Finish();
-  if (!run.ok()) {
-    PrintErrors(run.errors);
-    return run.errors.back().field == "output" ? kExitCantCreate : kExitSoftware;
-  }
-  const auto nav = gnss::ReadRinexNavFile(run.value.files.navigation_path);
-  if (!nav.ok()) {
-    PrintErrors(nav.errors);
-    return kExitSoftware;
-  }
-  std::printf(
-      "canyon demo: %s\n  %zu receivers, u-blox M8T model, GPS + GLONASS, %.0f s at %.0f Hz, "
-      "generated Hong Kong city, reflections + diffraction + multipath; SPP wls-fde\n",
-      scenario.value.description.c_str(), num_receivers,
-      std::min(a.duration_s, scenario.value.time.duration_s), 1.0 / scenario.value.time.interval_s);
-  std::printf("%-4s %7s %7s %7s %8s %8s %12s %12s %10s\n", "rx", "tracked", "los", "nlos",
-              "epochs", "solved", "h_median_m", "h_mean_m", "v_mean_m");
-  for (std::size_t i = 0; i < num_receivers; ++i) {
-    const sim::ReceiverRun& r = run.value.simulation.receivers[i];
-    double tracked = 0, los = 0, nlos = 0;
-    for (const sim::ReceiverTruth& t : r.truth) {
-      tracked += t.num_tracked;
-      los += t.num_los;
-      nlos += t.num_nlos;
-    }
-    const double n = std::max<double>(1.0, static_cast<double>(r.truth.size()));
-    const auto obs = gnss::ReadRinexObsFile(run.value.files.observation_paths[i]);
-    if (!obs.ok()) {
-      PrintErrors(obs.errors);
-      return kExitSoftware;
-    }
-    std::printf("%-4s %7.1f %7.1f %7.1f", r.id.c_str(), tracked / n, los / n, nlos / n);
-    const gnss::Geodetic& p = *scenario.value.receivers[i].position;
-    PrintErrorColumns(SolveAgainstTruth(obs.value, nav.value, gnss::EcefFromGeodetic(p)));
-  }
-  std::printf(
-      "(tracked, los, nlos: mean satellites per epoch; los includes multipath)\n"
-      "files: %s (RINEX 3.04 per receiver, nav.rnx, truth.csv, labels.csv); solve one with\n"
-      "  canyon solve --obs %s --nav %s\n",
-      a.out_dir.c_str(), run.value.files.observation_paths[0].c_str(),
-      run.value.files.navigation_path.c_str());
-  return kExitOk;
+  RunArgs run;
+  run.out_dir = a.out_dir;
+  run.threads = a.threads;
+  run.duration_s = a.duration_s;
+  run.quiet = a.quiet;
+  return RunLoadedScenario(scenario.value, run, "canyon demo");
 }
 
 int RunOpenSkyDemo(const DemoArgs& a) {
@@ -232,11 +189,12 @@ void RegisterDemo(CLI::App& app, CommandRegistry& registry) {
   auto args = std::make_shared<DemoArgs>();
   CLI::App* sub = app.add_subcommand(
       "demo",
-      "Simulate the five receivers of the TST experiment in the generated Hong Kong city "
-      "(five-receivers.yaml, built in), write RINEX, solve each, report the errors");
+      "canyon run on the five receivers of the TST experiment in the generated Hong Kong city "
+      "(five-receivers.yaml, built in): simulate, predict the error map, position with every "
+      "method (ls ... cp-3dma), report the errors");
   sub->add_option("--out-dir", args->out_dir, "folder for the generated files")
       ->capture_default_str();
-  sub->add_option("--duration-s", args->duration_s, "simulated span (s)")
+  sub->add_option("--duration-s", args->duration_s, "span (s; at most the scenario's 600)")
       ->check(CLI::Range(1.0, 86400.0))
       ->capture_default_str();
   sub->add_option("--interval-s", args->interval_s, "epoch interval (s), with --open-sky")
@@ -248,7 +206,7 @@ void RegisterDemo(CLI::App& app, CommandRegistry& registry) {
       ->capture_default_str();
   sub->add_flag("--open-sky", args->open_sky,
                 "no city: the five positions under an open sky, GPS + GLONASS + Galileo + BeiDou");
-  sub->add_flag("-q,--quiet", args->quiet, "no progress bar");
+  sub->add_flag("-q,--quiet", args->quiet, "no progress and no summary on stderr");
   sub->final_callback([&registry, args] {
     registry.Set([args] { return args->open_sky ? RunOpenSkyDemo(*args) : RunCityDemo(*args); });
   });

@@ -32,6 +32,7 @@
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "commands.h"
+#include "errormap_files.h"
 #include "report.h"
 
 namespace canyon::tools {
@@ -41,7 +42,6 @@ namespace fs = std::filesystem;
 using gnss::kDegToRad;
 using gnss::kRadToDeg;
 
-constexpr const char* kMetadataFormat = "canyon errormap metadata 1";
 constexpr const char* kLookupRule =
     "bilinear in error_m between the four surrounding grid points when all four have a fix, "
     "else the nearest grid point (the cell containing the position)";
@@ -746,7 +746,7 @@ int RunErrormap(const ErrormapArgs& a) {
   // The metadata.
   const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
   JsonObject meta;
-  meta.Add("format", JsonString(kMetadataFormat))
+  meta.Add("format", JsonString(kErrorMapMetadataFormat))
       .Add("canyon_version", JsonString(CANYON_VERSION))
       .Add("city", CityJson(in.city))
       .Add("scenario", a.scenario_path.empty() ? "null" : JsonString(a.scenario_path))
@@ -861,92 +861,18 @@ int RunErrormap(const ErrormapArgs& a) {
 // ---------------------------------------------------------------------------------------------
 // merge
 
-struct TileFiles {
-  std::string dir, json_path, csv_path;
-  YAML::Node meta;
-  aiding::ErrorMap map;
-};
+using TileFiles = ErrorMapFiles;
 
-// The number of a metadata field; records an error when absent or not a finite number.
-double NumberAt(const YAML::Node& node,
-                const std::string& field,
-                const std::string& file,
-                std::vector<gnss::Diagnostic>& errors) {
-  if (node && node.IsScalar()) {
-    const std::string& s = node.Scalar();
-    double v = 0.0;
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (r.ec == std::errc() && r.ptr == s.data() + s.size() && std::isfinite(v)) return v;
-  }
-  errors.push_back({file, node ? node.Mark().line + 1 : 0, field, "expected a number"});
-  return 0.0;
-}
-
-// Reads DIR/errormap.json and DIR/errormap.csv.
+// Reads DIR/errormap.json and DIR/errormap.csv: a tile of a map.
 bool ReadTile(const std::string& dir, TileFiles& t, std::vector<gnss::Diagnostic>& errors) {
-  t.dir = dir;
-  t.json_path = (fs::path(dir) / "errormap.json").string();
-  t.csv_path = (fs::path(dir) / "errormap.csv").string();
-  std::ifstream json(t.json_path);
-  if (!json) {
-    errors.push_back(
-        {t.json_path, 0, "file", "cannot read (not the output folder of canyon errormap?)"});
-    return false;
-  }
-  try {
-    t.meta = YAML::Load(json);
-  } catch (const YAML::Exception& e) {
-    errors.push_back({t.json_path, e.mark.line + 1, "json", e.msg});
-    return false;
-  }
-  const std::size_t before = errors.size();
-  if (!t.meta.IsMap() || !t.meta["format"] || t.meta["format"].Scalar() != kMetadataFormat) {
-    errors.push_back(
-        {t.json_path, 1, "format", std::string("expected \"") + kMetadataFormat + "\""});
-    return false;
-  }
+  if (!ReadErrorMapMetadata(dir, t, errors)) return false;
   aiding::ErrorMap& m = t.map;
-  const YAML::Node origin = t.meta["origin"], area = t.meta["area_enu_m"], tile = t.meta["tile"],
-                   thresholds = t.meta["thresholds_m"];
-  m.origin.lat_rad = NumberAt(origin["lat_rad"], "origin.lat_rad", t.json_path, errors);
-  m.origin.lon_rad = NumberAt(origin["lon_rad"], "origin.lon_rad", t.json_path, errors);
-  m.origin.height_m = NumberAt(origin["height_m"], "origin.height_m", t.json_path, errors);
-  m.grid.west_m = NumberAt(area["west"], "area_enu_m.west", t.json_path, errors);
-  m.grid.south_m = NumberAt(area["south"], "area_enu_m.south", t.json_path, errors);
-  m.grid.east_m = NumberAt(area["east"], "area_enu_m.east", t.json_path, errors);
-  m.grid.north_m = NumberAt(area["north"], "area_enu_m.north", t.json_path, errors);
-  m.grid.spacing_m = NumberAt(t.meta["spacing_m"], "spacing_m", t.json_path, errors);
-  m.height_m = NumberAt(t.meta["height_m"], "height_m", t.json_path, errors);
-  m.thresholds.good_below_m =
-      NumberAt(thresholds["good_below"], "thresholds_m.good_below", t.json_path, errors);
-  m.thresholds.bad_above_m =
-      NumberAt(thresholds["bad_above"], "thresholds_m.bad_above", t.json_path, errors);
-  m.tile.index = static_cast<int>(NumberAt(tile["index"], "tile.index", t.json_path, errors));
-  m.tile.count = static_cast<int>(NumberAt(tile["count"], "tile.count", t.json_path, errors));
-  if (errors.size() != before) return false;
-  if (const std::string e = m.grid.Validate(); !e.empty()) {
-    errors.push_back({t.json_path, area.Mark().line + 1, "area_enu_m", e});
-    return false;
-  }
   if (const std::string e = m.tile.Validate(); !e.empty()) {
-    errors.push_back({t.json_path, tile.Mark().line + 1, "tile", e});
+    errors.push_back({t.json_path, t.meta["tile"].Mark().line + 1, "tile", e});
     return false;
   }
   std::tie(m.row_begin, m.row_end) = aiding::TileRows(m.grid.NumRows(), m.tile);
-  std::ifstream csv(t.csv_path, std::ios::binary);
-  if (!csv) {
-    errors.push_back({t.csv_path, 0, "file", "cannot read"});
-    return false;
-  }
-  std::ostringstream text;
-  text << csv.rdbuf();
-  auto read = aiding::ReadErrorMapCsv(text.str(), t.csv_path, m);
-  if (!read.ok()) {
-    errors.insert(errors.end(), read.errors.begin(), read.errors.end());
-    return false;
-  }
-  t.map = std::move(read.value);
-  return true;
+  return ReadErrorMapPoints(t, errors);
 }
 
 // The city of a map's metadata, rebuilt for the PNG (nullopt when it has none or it fails).

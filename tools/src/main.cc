@@ -19,7 +19,7 @@ namespace canyon::tools {
 
 bool IsCityCommand(std::string_view name) {
   return name == "model" || name == "skymask" || name == "simulate" || name == "demo" ||
-         name == "errormap" || name == "plot";
+         name == "errormap" || name == "plot" || name == "run";
 }
 
 bool IsCityInvocation(int argc, char** argv) {
@@ -66,12 +66,15 @@ int main(int argc, char** argv) {
   app.add_subcommand("model", "City models: info about a file, generate a procedural city");
   app.add_subcommand("skymask", "Skymasks of points and grids in a city model (CSV, PNG)");
   app.add_subcommand("demo",
-                     "Five receivers of the TST experiment simulated in a city, solved, errors");
+                     "canyon run on the built-in five-receivers scenario: every method's errors");
   app.add_subcommand("simulate",
                      "Simulate a scenario's receivers in a ray-traced city: RINEX, truth, labels");
   app.add_subcommand("errormap",
                      "Predicted positioning-error map of an area (CSV, PNG, metadata); merge tiles");
   app.add_subcommand("plot", "Figures (PNG) of solution files: plot errors against a truth");
+  app.add_subcommand("run",
+                     "Run a scenario end to end: simulate or read its receivers, error map, every "
+                     "positioning method incl. collaborative, results.csv, report.md, figures");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -199,49 +199,23 @@ plot::Chart TimeSeriesChart(const PlotErrorsArgs& a,
 plot::Chart ScatterChart(const PlotErrorsArgs& a,
                          const std::vector<std::string>& labels,
                          const std::vector<SolutionErrors>& errors) {
-  plot::Chart chart;
-  chart.options.width_px = a.width_px;
-  chart.options.height_px = a.height_px;
-  chart.options.title =
-      a.title.empty() ? "East and north of the truth" : a.title + ": east and north";
-  chart.options.x.title = "east of the truth (m)";
-  chart.options.y.title = "north of the truth (m)";
-  chart.options.equal_aspect = true;
+  plot::ChartOptions options;
+  options.width_px = a.width_px;
+  options.height_px = a.height_px;
+  options.title = a.title.empty() ? "East and north of the truth" : a.title + ": east and north";
   // The truth in the middle: +-R around it, R the largest east or north offset and a margin
   // (at least 1 m), or the given radius.
   double radius_m = 1.0;
+  std::vector<const std::vector<EpochError>*> series;
   for (const SolutionErrors& e : errors) {
     for (const EpochError& epoch : e.epochs) {
       radius_m = std::max(
           {radius_m, 1.05 * std::abs(epoch.error_enu.x()), 1.05 * std::abs(epoch.error_enu.y())});
     }
+    series.push_back(&e.epochs);
   }
   if (a.scatter_radius_m) radius_m = *a.scatter_radius_m;
-  chart.options.x.min = chart.options.y.min = -radius_m;
-  chart.options.x.max = chart.options.y.max = radius_m;
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    plot::Series s;
-    s.name = labels[i];
-    s.line = false;
-    s.marker_size_px = 6.0;
-    s.opacity = 0.55;
-    for (const EpochError& epoch : errors[i].epochs) {
-      s.x.push_back(epoch.error_enu.x());
-      s.y.push_back(epoch.error_enu.y());
-    }
-    chart.series.push_back(std::move(s));
-  }
-  plot::Series truth;
-  truth.name = "truth";
-  truth.line = false;
-  truth.marker = plot::Marker::kStar;
-  truth.colour = plot::Colour{250, 210, 0};
-  truth.marker_size_px = 18.0;
-  truth.highlight = true;
-  truth.x = {0.0};
-  truth.y = {0.0};
-  chart.series.push_back(std::move(truth));
-  return chart;
+  return EastNorthScatterChart(std::move(options), radius_m, labels, series);
 }
 
 int WriteChart(const plot::Chart& chart, const std::string& path, bool quiet) {

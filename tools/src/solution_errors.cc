@@ -7,6 +7,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <utility>
 
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
@@ -246,6 +247,42 @@ ErrorStats HorizontalStats(const std::vector<EpochError>& epochs) {
   s.p95_h_m = v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(n))) - 1];
   s.max_h_m = v.back();
   return s;
+}
+
+plot::Chart EastNorthScatterChart(plot::ChartOptions options,
+                                  double radius_m,
+                                  const std::vector<std::string>& labels,
+                                  const std::vector<const std::vector<EpochError>*>& series) {
+  plot::Chart chart;
+  chart.options = std::move(options);
+  chart.options.x.title = "east of the truth (m)";
+  chart.options.y.title = "north of the truth (m)";
+  chart.options.equal_aspect = true;
+  chart.options.x.min = chart.options.y.min = -radius_m;
+  chart.options.x.max = chart.options.y.max = radius_m;
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    plot::Series s;
+    s.name = labels[i];
+    s.line = false;
+    s.marker_size_px = 6.0;
+    s.opacity = 0.55;
+    for (const EpochError& epoch : *series[i]) {
+      s.x.push_back(epoch.error_enu.x());
+      s.y.push_back(epoch.error_enu.y());
+    }
+    chart.series.push_back(std::move(s));
+  }
+  plot::Series truth;
+  truth.name = "truth";
+  truth.line = false;
+  truth.marker = plot::Marker::kStar;
+  truth.colour = plot::Colour{250, 210, 0};
+  truth.marker_size_px = 18.0;
+  truth.highlight = true;
+  truth.x = {0.0};
+  truth.y = {0.0};
+  chart.series.push_back(std::move(truth));
+  return chart;
 }
 
 }  // namespace canyon::tools

@@ -1,6 +1,7 @@
 // Positioning errors of solution files against a truth, for `canyon plot errors`: the truth as
 // one point or as canyon simulate's truth.csv, the east/north/up error of every epoch in the
-// truth's horizon, and the statistics of the horizontal error.
+// truth's horizon, the statistics of the horizontal error, and the east/north scatter chart
+// (also `canyon run`'s).
 #pragma once
 
 #include <cstddef>
@@ -15,6 +16,7 @@
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/gnss/time.h"
+#include "canyon/plot/plot.h"
 
 namespace canyon::tools {
 
@@ -78,5 +80,13 @@ struct ErrorStats {
   double mean_h_m = 0.0, median_h_m = 0.0, p95_h_m = 0.0, max_h_m = 0.0;
 };
 ErrorStats HorizontalStats(const std::vector<EpochError>& epochs);
+
+// The solutions east and north of the truth: `options` (title, size) with the axes titled, an
+// equal aspect and +-radius_m around the truth; one series of points (error_enu) per label and
+// vector of `series`, then the truth as a yellow star at (0, 0).
+plot::Chart EastNorthScatterChart(plot::ChartOptions options,
+                                  double radius_m,
+                                  const std::vector<std::string>& labels,
+                                  const std::vector<const std::vector<EpochError>*>& series);
 
 }  // namespace canyon::tools

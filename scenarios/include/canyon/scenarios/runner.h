@@ -1,8 +1,9 @@
 // Running a scenario: the city (a model file at its origin, a generated city around the origin,
 // or none for open sky), its ray-tracing scene, facets and edges, the ephemerides (synthesized
-// for the span, or read from RINEX), the receivers with their models, then the measurement
-// generator (sim/generator.h) and the output files (sim/outputs.h). docs/simulator.md,
-// "Running scenarios".
+// for the span, or read from RINEX), the receivers with their models and the recordings of the
+// real ones, then the measurement generator (sim/generator.h) for the simulated ones and the
+// output files (sim/outputs.h). docs/simulator.md, "Running scenarios"; docs/scenario.md,
+// "Recorded receivers".
 #pragma once
 
 #include <memory>
@@ -13,6 +14,7 @@
 #include "canyon/citymodels/city_mesh.h"
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/ephemeris.h"
+#include "canyon/gnss/observation.h"
 #include "canyon/raytrace/edges.h"
 #include "canyon/raytrace/facets.h"
 #include "canyon/raytrace/scene.h"
@@ -33,23 +35,35 @@ struct RunOptions {
 
 // Everything a scenario needs before the simulation starts. Move-only (it owns the scene).
 struct PreparedScenario {
+  // The scenario as given; when its time came from the recordings (TimeSpec::from_observations)
+  // `scenario.time` holds their span: the first epoch of any recording, to the last, at the
+  // smallest interval of their headers (else of their epochs).
   Scenario scenario;
   std::optional<citymodels::CityMesh> mesh;  // absent for open sky
   std::unique_ptr<raytrace::Scene> scene;
   std::optional<raytrace::FacetSet> facets;  // when reflections are on
   std::optional<raytrace::EdgeSet> edges;    // when diffraction is on
   gnss::NavData nav;
+  // Every receiver, in the scenario's order: its model and its (true) motion. Recorded ones
+  // are here too (their model serves predictions); SimulatedReceivers() are those to simulate.
   std::vector<sim::ReceiverSetup> receivers;
+  // Per receiver, in the same order: the observations a recorded receiver names (read, its
+  // exclude_satellites removed, cut to the run's span: epochs with a time tag within 0.05 s
+  // of [options.start, options.start + options.duration_s]); nullopt for a simulated one.
+  std::vector<std::optional<gnss::ObsData>> recorded;
   sim::SimulationOptions options;
   // Facts worth telling the user that do not stop the run (e.g. a receiver inside a building).
   std::vector<std::string> warnings;
 
   sim::CityPropagation city() const;
+  std::vector<sim::ReceiverSetup> SimulatedReceivers() const;  // without a recording
 };
 
 // Builds the city, scene, navigation data, receivers and simulation options of a valid
-// scenario (as LoadScenarioFile returns it). Problems of the files it reads (a city model that
-// does not load, a navigation file with errors, no ephemeris for the span) come back located.
+// scenario (as LoadScenarioFile returns it), and reads the recorded receivers' observations.
+// Problems of the files it reads (a city model that does not load, a navigation or observation
+// file with errors, no ephemeris for the span, a recording without an epoch in the span, a
+// trajectory that does not cover the recordings' span) come back located.
 gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
                                                const RunOptions& options = {});
 
@@ -61,6 +75,8 @@ sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec);
 
 
 struct RunResult {
+  // The simulated receivers (PreparedScenario::SimulatedReceivers, in order) and their files;
+  // empty when every receiver is recorded (nothing is simulated or written then).
   sim::SimulationResult simulation;
   sim::OutputFiles files;
   std::vector<std::string> warnings;
@@ -71,6 +87,15 @@ struct RunResult {
   double simulate_s = 0.0;  // ... to simulate
   double write_s = 0.0;     // ... to write the files
 };
+
+// Simulates the simulated receivers of a prepared scenario and writes every output into
+// out_dir (created if needed): RINEX per simulated receiver, nav.rnx, truth.csv, labels.csv
+// (sim/outputs.h), and city.obj for a generated city. Only options.progress is used (the rest
+// was given to PrepareScenario). Error: outputs that cannot be written (file out_dir, line 0,
+// field "output"). prepare_s is left 0.
+gnss::Parsed<RunResult> SimulatePrepared(const PreparedScenario& prepared,
+                                         const std::string& out_dir,
+                                         const RunOptions& options = {});
 
 // Prepares, simulates and writes every output into out_dir. Errors as PrepareScenario's, plus
 // one for outputs that cannot be written (file out_dir, line 0).

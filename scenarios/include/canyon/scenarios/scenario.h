@@ -1,6 +1,8 @@
 // A simulation scenario: the city, the time span, the constellations and ephemerides, the
-// receivers and the model switches, read from YAML (docs/scenario.md). Every field is checked;
-// every problem comes back at once as `file:line: field.path: message`.
+// receivers and the model switches, read from YAML (docs/scenario.md). A receiver is simulated,
+// or names the RINEX observations it recorded (a real receiver, with its true position for the
+// errors). Every field is checked; every problem comes back at once as
+// `file:line: field.path: message`.
 #pragma once
 
 #include <array>
@@ -44,6 +46,9 @@ struct TimeSpec {
   gnss::GpsTime start;  // GPST
   double duration_s = 600.0;
   double interval_s = 1.0;
+  // The file has no `time` (allowed when every receiver names its observations): the span is
+  // the recordings' own, filled in by PrepareScenario (runner.h); the fields above are unset.
+  bool from_observations = false;
   std::size_t NumEpochs() const;  // epochs at start, start + interval, ... <= start + duration
 };
 
@@ -60,7 +65,13 @@ struct TrajectoryPoint {
 
 struct ReceiverSpec {
   std::string id;
+  std::string description;          // free text: its setting ("open sky", "street canyon")
   std::string model = "ublox-m8t";  // a receiver model of sim/ (docs/scenario.md lists them)
+  // A recorded receiver: its RINEX observation file (resolved against the scenario's folder),
+  // read instead of simulating it; "" for a simulated receiver. Its position or trajectory is
+  // then its truth, and the model is what predictions for it (error maps) simulate.
+  std::string observations_path;
+  int line = 0;  // of the receiver's mapping in the scenario file (0 for none), for diagnostics
   // Either a static position or a trajectory (CSV: t_s, lat_deg, lon_deg, height_m).
   std::optional<gnss::Geodetic> position;
   std::string trajectory_path;
@@ -73,8 +84,10 @@ struct ReceiverSpec {
   std::optional<double> tracking_threshold_dbhz;
   std::optional<double> acquisition_threshold_dbhz;
   std::string ray_combination;  // "": the model's
-  // Satellites the receiver never tracks ("C01", ...).
+  // Satellites the receiver never tracks ("C01", ...); removed from a recording too.
   std::vector<gnss::SatId> exclude_satellites;
+
+  bool recorded() const { return !observations_path.empty(); }
 };
 
 struct ModelSwitches {
@@ -105,7 +118,8 @@ struct Scenario {
 const std::vector<std::string>& KnownReceiverModels();
 
 // Reads and validates a scenario; relative paths in it are resolved against its folder, and
-// trajectory files are read (their errors located in their own lines).
+// trajectory files are read (their errors located in their own lines). Observation files are
+// only checked to exist here; PrepareScenario reads them.
 gnss::Parsed<Scenario> LoadScenarioFile(const std::string& path);
 // The same on text; `name` appears in diagnostics, `base_dir` resolves relative paths.
 gnss::Parsed<Scenario> ParseScenario(std::string_view text,

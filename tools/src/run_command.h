@@ -1,0 +1,33 @@
+// canyon run: a scenario end to end. Its receivers are simulated (or read from the RINEX files
+// they name), the predicted error map is computed over them (or read), every epoch of every
+// receiver is positioned with every method of collab::CollaborativeSolver (LS, WLS-FDE, SDM,
+// SDM-NE-WLS, CP-DD2CC, CP-3DMA), and the errors against the truth are written as results.csv,
+// report.md (the collaborative-positioning paper's Tables 2 and 3), .pos files and figures.
+// `canyon demo` is this on the compiled-in five-receivers.yaml. docs/cli.md, "canyon run".
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "canyon/scenarios/scenario.h"
+#include "run_report.h"
+
+namespace canyon::tools {
+
+struct RunArgs {
+  std::string out_dir;
+  std::vector<RunMethod> methods{kAllRunMethods.begin(), kAllRunMethods.end()};
+  int threads = 0;           // 0: the hardware's; the outputs do not depend on it
+  double duration_s = 0.0;   // 0: the scenario's span
+  std::string errormap_dir;  // "": compute the map
+  bool quiet = false;
+};
+
+// Runs a loaded, valid scenario; `command` names the program in messages ("canyon run",
+// "canyon demo"). Prints the summary table on stdout; returns the exit code (commands.h).
+int RunLoadedScenario(const scenarios::Scenario& scenario,
+                      const RunArgs& args,
+                      std::string_view command);
+
+}  // namespace canyon::tools

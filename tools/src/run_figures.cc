@@ -1,0 +1,166 @@
+#include "run_figures.h"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <optional>
+
+#include "canyon/aiding/errormap_io.h"
+#include "canyon/gnss/frames.h"
+#include "canyon/plot/plot.h"
+
+namespace canyon::tools {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string TimeLabel(const gnss::GpsTime& t) {
+  std::string s = gnss::FormatCivil(gnss::CivilFromGpsTime(t, gnss::TimeSystem::kGpst), 3);
+  if (s.size() > 4 && s.compare(s.size() - 4, 4, ".000") == 0) s.resize(s.size() - 4);
+  return s;
+}
+
+plot::Chart ErrorsChart(const ReceiverSummary& s) {
+  plot::Chart chart;
+  chart.options.title = s.outcome->id + ": horizontal error against the truth (predicted " +
+                        std::string(aiding::ToString(s.predicted_class)) + ")";
+  chart.options.y.title = "horizontal error (m)";
+  chart.options.y.include_zero = true;
+  chart.options.y.min = 0.0;
+  std::optional<gnss::GpsTime> t0, t1;
+  for (const MethodStats& m : s.methods) {
+    for (const EpochError& e : m.errors) {
+      if (!t0 || e.time < *t0) t0 = e.time;
+      if (!t1 || e.time > *t1) t1 = e.time;
+    }
+  }
+  const bool minutes = t0 && (*t1 - *t0) > 7200.0;
+  const double unit_s = minutes ? 60.0 : 1.0;
+  if (t0 && *t1 > *t0) {
+    chart.options.x.min = 0.0;
+    chart.options.x.max = (*t1 - *t0) / unit_s;
+  }
+  chart.options.x.title =
+      t0 ? "time since " + TimeLabel(*t0) + " GPST (" + (minutes ? "min" : "s") + ")" : "time (s)";
+  for (const MethodStats& m : s.methods) {
+    plot::Series series;
+    series.name = std::string(ToString(m.method));
+    series.line_width_px = 1.5;
+    for (const EpochError& e : m.errors) {
+      series.x.push_back((e.time - *t0) / unit_s);
+      series.y.push_back(e.error_h_m);
+    }
+    chart.series.push_back(std::move(series));
+  }
+  return chart;
+}
+
+plot::Chart ScatterChart(const ReceiverSummary& s) {
+  plot::ChartOptions options;
+  options.title = s.outcome->id + ": solutions east and north of the truth";
+  double radius_m = 2.0;
+  std::vector<std::string> labels;
+  std::vector<const std::vector<EpochError>*> series;
+  for (const MethodStats& m : s.methods) {
+    if (std::isfinite(m.p95_m)) radius_m = std::max(radius_m, 1.2 * m.p95_m);
+    labels.emplace_back(ToString(m.method));
+    series.push_back(&m.errors);
+  }
+  return EastNorthScatterChart(std::move(options), radius_m, labels, series);
+}
+
+std::string WriteChart(const plot::Chart& chart, const std::string& path) {
+  if (const std::string invalid = chart.Validate(); !invalid.empty()) return path + ": " + invalid;
+  if (const std::string e = plot::WritePng(plot::Render(chart).image, path); !e.empty()) {
+    return path + ": " + e;
+  }
+  return "";
+}
+
+// The top-left pixel of the map inside its 1-pixel black frame: the first row (from the top)
+// holding a run of at least map_w + 2 pure black pixels is the frame's top edge (the title
+// above is anti-aliased dark grey, never pure black; no-fix cells, which are black, lie below
+// it).
+std::optional<cv::Point> FindMapOrigin(const cv::Mat& image, int map_w) {
+  const cv::Vec3b black(0, 0, 0);
+  for (int y = 0; y < image.rows; ++y) {
+    int run = 0;
+    for (int x = 0; x < image.cols; ++x) {
+      run = image.at<cv::Vec3b>(y, x) == black ? run + 1 : 0;
+      if (run >= map_w + 2) return cv::Point(x - run + 2, y + 1);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::string WriteReceiverFigures(const std::string& dir,
+                                 const std::vector<ReceiverSummary>& summaries) {
+  for (const ReceiverSummary& s : summaries) {
+    const std::string id = s.outcome->id;
+    if (std::string e =
+            WriteChart(ErrorsChart(s), (fs::path(dir) / ("errors-" + id + ".png")).string());
+        !e.empty()) {
+      return e;
+    }
+    if (std::string e =
+            WriteChart(ScatterChart(s), (fs::path(dir) / ("scatter-" + id + ".png")).string());
+        !e.empty()) {
+      return e;
+    }
+  }
+  return "";
+}
+
+std::string WriteMapFigures(const aiding::ErrorMap& map,
+                            const citymodels::CityMesh* mesh,
+                            const std::vector<MapMarker>& markers,
+                            const std::string& title,
+                            const std::string& map_png_path,
+                            const std::string& marked_png_path) {
+  const int cols = map.grid.NumCols(), rows = map.grid.NumRows();
+  aiding::ErrorMapPngOptions png;
+  png.title = title;
+  png.cell_px = std::max(1, png.max_map_px / std::max(cols, rows));
+  if (const std::string e = aiding::WriteErrorMapPng(map, mesh, map_png_path, png); !e.empty()) {
+    return map_png_path + ": " + e;
+  }
+  cv::Mat image = cv::imread(map_png_path, cv::IMREAD_COLOR);
+  const int k = png.cell_px;
+  const std::optional<cv::Point> at = image.empty() ? std::nullopt : FindMapOrigin(image, cols * k);
+  if (!at) return map_png_path + ": cannot find the map in the image to mark the receivers";
+  const gnss::LocalEnuFrame frame(map.origin);
+  const double s = map.grid.spacing_m;
+  for (const MapMarker& m : markers) {
+    const Eigen::Vector3d enu = frame.EnuFromEcef(gnss::EcefFromGeodetic(m.position));
+    const cv::Point p(
+        at->x + static_cast<int>(std::lround((enu.x() - map.grid.west_m) / s * k)),
+        at->y + static_cast<int>(std::lround((map.grid.south_m + rows * s - enu.y()) / s * k)));
+    cv::circle(image, p, 7, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+    cv::circle(image, p, 7, cv::Scalar(0, 0, 0), 2, cv::LINE_AA);
+    const cv::Point text_at(p.x + 11, p.y + 5);
+    cv::putText(image,
+                m.id,
+                text_at,
+                cv::FONT_HERSHEY_SIMPLEX,
+                0.55,
+                cv::Scalar(255, 255, 255),
+                4,
+                cv::LINE_AA);
+    cv::putText(
+        image, m.id, text_at, cv::FONT_HERSHEY_SIMPLEX, 0.55, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  }
+  try {
+    if (!cv::imwrite(marked_png_path, image)) return marked_png_path + ": cannot write the PNG";
+  } catch (const cv::Exception& e) {
+    return marked_png_path + ": cannot write the PNG: " + e.what();
+  }
+  return "";
+}
+
+}  // namespace canyon::tools

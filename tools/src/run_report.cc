@@ -1,0 +1,348 @@
+#include "run_report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <ostream>
+
+namespace canyon::tools {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// "1.234", or "" for NaN (a method without epochs).
+std::string Fixed3(double v) {
+  if (!std::isfinite(v)) return "";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  return buf;
+}
+
+std::string Fixed(double v, int decimals, const char* none = "-") {
+  if (!std::isfinite(v)) return none;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string ClassName(aiding::ErrorClass c) { return std::string(aiding::ToString(c)); }
+
+// The solutions of one method as .pos records (what ErrorsAgainstTruth reads).
+gnss::PosFile AsPosFile(const std::vector<gnss::SppSolution>& solutions) {
+  gnss::PosFile pos;
+  pos.records.reserve(solutions.size());
+  for (const gnss::SppSolution& s : solutions) {
+    gnss::PosRecord r;
+    r.time = s.time;
+    r.rx_pos_ecef = s.rx_pos_ecef;
+    r.quality = 5;
+    r.num_satellites = static_cast<int>(s.used.size());
+    pos.records.push_back(r);
+  }
+  return pos;
+}
+
+MethodStats StatsOf(const ReceiverOutcome& rx, RunMethod method) {
+  MethodStats m;
+  m.method = method;
+  m.errors = ErrorsAgainstTruth(AsPosFile(rx.solutions[Index(method)]), rx.truth).epochs;
+  const ErrorStats s = HorizontalStats(m.errors);
+  m.epochs = s.epochs;
+  m.availability =
+      rx.epochs > 0 ? static_cast<double>(m.epochs) / static_cast<double>(rx.epochs) : 0.0;
+  m.mean_m = s.mean_h_m;
+  m.median_m = s.median_h_m;
+  m.p95_m = s.p95_h_m;
+  m.std_m = kNaN;
+  if (m.epochs == 1) m.std_m = 0.0;
+  if (m.epochs > 1) {
+    double sum_sq = 0.0;
+    for (const EpochError& e : m.errors)
+      sum_sq += (e.error_h_m - m.mean_m) * (e.error_h_m - m.mean_m);
+    m.std_m = std::sqrt(sum_sq / static_cast<double>(m.epochs - 1));
+  }
+  return m;
+}
+
+// The median (mean of the middle two for an even count); NaN when empty.
+double Median(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string Epochs(std::size_t n) { return std::to_string(n) + (n == 1 ? " epoch" : " epochs"); }
+
+// The worst class among the most frequent.
+aiding::ErrorClass MostFrequentClass(const std::array<std::size_t, 3>& counts) {
+  std::size_t best = 2;
+  for (std::size_t c = 3; c-- > 0;) {
+    if (counts[c] > counts[best]) best = c;
+  }
+  return static_cast<aiding::ErrorClass>(best);
+}
+
+std::string MethodMeaning(RunMethod m) {
+  switch (m) {
+    case RunMethod::kLs:
+      return "least squares, unweighted (the paper's LS)";
+    case RunMethod::kWlsFde:
+      return "weighted least squares with fault detection and exclusion";
+    case RunMethod::kSdm:
+      return "shadow matching around the wls-fde fix (the wls-fde fix in epochs without a match)";
+    case RunMethod::kSdmNeWls:
+      return "satellites the skymask at the SDM position predicts NLOS excluded, then wls-fde";
+    case RunMethod::kCpDd2cc:
+      return "every receiver the weighted mean of its own fix and the others' fixes plus their "
+             "DD baselines (no 3D map)";
+    case RunMethod::kCp3dma:
+      return "bad receivers corrected from the good ones' SDM positions plus the DD baselines "
+             "(the paper's method)";
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string_view ToString(RunMethod m) {
+  switch (m) {
+    case RunMethod::kLs:
+      return "ls";
+    case RunMethod::kWlsFde:
+      return "wls-fde";
+    case RunMethod::kSdm:
+      return "sdm";
+    case RunMethod::kSdmNeWls:
+      return "sdm-ne-wls";
+    case RunMethod::kCpDd2cc:
+      return "cp-dd2cc";
+    case RunMethod::kCp3dma:
+      return "cp-3dma";
+  }
+  return "?";
+}
+
+std::optional<RunMethod> RunMethodFromString(std::string_view name) {
+  for (const RunMethod m : kAllRunMethods) {
+    if (ToString(m) == name) return m;
+  }
+  return std::nullopt;
+}
+
+std::vector<ReceiverSummary> Summarize(const std::vector<ReceiverOutcome>& receivers,
+                                       const std::vector<RunMethod>& methods,
+                                       const aiding::ErrorClassThresholds& thresholds) {
+  std::vector<ReceiverSummary> out;
+  for (const ReceiverOutcome& rx : receivers) {
+    ReceiverSummary s;
+    s.outcome = &rx;
+    for (const RunMethod m : methods) s.methods.push_back(StatsOf(rx, m));
+    s.predicted_class = MostFrequentClass(rx.predicted_class_epochs);
+    s.predicted_error_m = Median(rx.predicted_errors_m);
+    const MethodStats ls = StatsOf(rx, RunMethod::kLs);  // whether or not LS is reported
+    if (ls.epochs > 0) {
+      s.ls_mean_m = ls.mean_m;
+      s.actual_class = thresholds.Classify(ls.mean_m);
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+std::vector<const ReceiverSummary*> WorstFirst(const std::vector<ReceiverSummary>& summaries) {
+  std::vector<const ReceiverSummary*> order;
+  for (const ReceiverSummary& s : summaries) order.push_back(&s);
+  std::stable_sort(
+      order.begin(), order.end(), [](const ReceiverSummary* a, const ReceiverSummary* b) {
+        return a->predicted_class > b->predicted_class;
+      });
+  return order;
+}
+
+std::string_view ResultsCsvHeader() {
+  return "receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class";
+}
+
+void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summaries) {
+  out << ResultsCsvHeader() << '\n';
+  for (const ReceiverSummary& s : summaries) {
+    for (const MethodStats& m : s.methods) {
+      char availability[16];
+      std::snprintf(availability, sizeof availability, "%.3f", m.availability);
+      out << s.outcome->id << ',' << ToString(m.method) << ',' << m.epochs << ',' << availability
+          << ',' << Fixed3(m.mean_m) << ',' << Fixed3(m.std_m) << ',' << Fixed3(m.median_m) << ','
+          << Fixed3(m.p95_m) << ',' << aiding::ToString(s.predicted_class) << '\n';
+    }
+  }
+}
+
+void WriteReportMarkdown(std::ostream& out,
+                         const RunDescription& run,
+                         const std::vector<ReceiverSummary>& summaries,
+                         const std::vector<RunMethod>& methods) {
+  out << "# canyon run: " << run.scenario_name << "\n\n";
+  if (!run.scenario_description.empty()) out << run.scenario_description << "\n\n";
+  out << "- scenario: `" << run.scenario_path << "`\n"
+      << "- span: " << run.span << "\n"
+      << "- constellations: " << run.systems << "\n"
+      << "- city: " << run.city << "\n"
+      << "- receivers: " << run.receivers << "\n"
+      << "- predicted error map: " << run.map << "\n";
+  for (const std::string& n : run.notes) out << "- " << n << "\n";
+  out << "\nMethods:\n\n";
+  for (const RunMethod m : methods)
+    out << "- `" << ToString(m) << "`: " << MethodMeaning(m) << "\n";
+
+  out << "\n## Classification (the paper's Table 2)\n\n"
+         "The predicted class is the most frequent class of the predicted error map at the "
+         "receiver's SDM position over its epochs (ties: the worse), with the median of the "
+         "per-epoch predicted errors; the actual class is that of its LS mean horizontal error.\n\n"
+         "| receiver | setting | predicted class | predicted error (m) | LS mean error (m) | "
+         "actual class |\n"
+         "|---|---|---|---:|---:|---|\n";
+  for (const ReceiverSummary& s : summaries) {
+    const ReceiverOutcome& rx = *s.outcome;
+    out << "| " << rx.id << " | " << (rx.description.empty() ? "-" : rx.description) << " | "
+        << ClassName(s.predicted_class) << " | " << Fixed(s.predicted_error_m, 1) << " | "
+        << (s.ls_mean_m ? Fixed(*s.ls_mean_m, 1) : "-") << " | "
+        << (s.actual_class ? ClassName(*s.actual_class) : "-") << " |\n";
+  }
+
+  out << "\n## Horizontal error per method (the paper's Table 3)\n\n"
+         "Errors against the truth in the truth's horizon, metres: mean, standard deviation, "
+         "median, 95th percentile (nearest rank); availability is the fraction of the "
+         "receiver's epochs with a solution. Receivers predicted bad first, in bold.\n\n"
+         "| receiver | class | method | mean (m) | std (m) | median (m) | p95 (m) | availability "
+         "|\n"
+         "|---|---|---|---:|---:|---:|---:|---:|\n";
+  for (const ReceiverSummary* s : WorstFirst(summaries)) {
+    const bool bad = s->predicted_class == aiding::ErrorClass::kBad;
+    const std::string b = bad ? "**" : "";
+    for (const MethodStats& m : s->methods) {
+      out << "| " << b << s->outcome->id << b << " | " << b << ClassName(s->predicted_class) << b
+          << " | " << b << ToString(m.method) << b << " | " << b << Fixed(m.mean_m, 2) << b << " | "
+          << b << Fixed(m.std_m, 2) << b << " | " << b << Fixed(m.median_m, 2) << b << " | " << b
+          << Fixed(m.p95_m, 2) << b << " | " << b << Fixed(m.availability, 3) << b << " |\n";
+    }
+  }
+
+  out << "\n## Corrections (CP-3DMA)\n\n";
+  bool any = false;
+  for (const ReceiverSummary& s : summaries) {
+    const ReceiverOutcome& rx = *s.outcome;
+    if (rx.corrected_epochs == 0 && rx.no_helper_epochs == 0) continue;
+    any = true;
+    out << "- " << rx.id << " (" << ClassName(s.predicted_class) << "): corrected in "
+        << rx.corrected_epochs << " of " << Epochs(rx.epochs);
+    if (!rx.helper_epochs.empty()) {
+      // Helpers by the epochs they helped in, most first.
+      std::vector<std::pair<std::string, std::size_t>> helpers(rx.helper_epochs.begin(),
+                                                               rx.helper_epochs.end());
+      std::stable_sort(helpers.begin(), helpers.end(), [](const auto& a, const auto& b) {
+        return a.second > b.second;
+      });
+      out << ", by ";
+      for (std::size_t i = 0; i < helpers.size(); ++i) {
+        out << (i ? ", " : "") << helpers[i].first << " (" << Epochs(helpers[i].second) << ")";
+      }
+    }
+    if (rx.no_helper_epochs > 0) {
+      out << "; no helper gave a baseline in " << Epochs(rx.no_helper_epochs)
+          << " (its own solution kept)";
+    }
+    if (!rx.helper_refusals.empty()) {
+      std::vector<std::pair<std::string, std::size_t>> why(rx.helper_refusals.begin(),
+                                                           rx.helper_refusals.end());
+      std::stable_sort(
+          why.begin(), why.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+      out << "; helpers left out or missing: ";
+      for (std::size_t i = 0; i < why.size(); ++i) {
+        out << (i ? ", " : "") << why[i].first << " (" << why[i].second << ")";
+      }
+    }
+    out << "\n";
+  }
+  if (!any) out << "No receiver was corrected: none was predicted bad in any epoch.\n";
+
+  out << "\n## Figures\n\n"
+         "The predicted error map with the receivers (white: their true positions):\n\n"
+         "![predicted error map](errormap-receivers.png)\n\n"
+         "| receiver | error over time | east/north of the truth |\n|---|---|---|\n";
+  for (const ReceiverSummary& s : summaries) {
+    const std::string& id = s.outcome->id;
+    out << "| " << id << " | [errors-" << id << ".png](errors-" << id << ".png) | [scatter-" << id
+        << ".png](scatter-" << id << ".png) |\n";
+  }
+  out << "\n## Files\n\n"
+         "- `results.csv`: one row per receiver and method (the table above, scenario order)\n"
+         "- `<receiver>-<method>.pos`: the solutions, RTKLIB .pos\n"
+         "- `errormap.csv`, `errormap.png`: the predicted error map as `canyon errormap` writes "
+         "it; `errormap-receivers.png` with the receivers\n";
+  if (run.has_sim_folder) {
+    out << "- `sim/`: what `canyon simulate` writes for the simulated receivers (RINEX 3.04 "
+           "per receiver, nav.rnx, truth.csv, labels.csv, city.obj for a generated city)\n";
+  }
+}
+
+void PrintSummaryTable(std::FILE* out, const std::vector<ReceiverSummary>& summaries) {
+  std::size_t w = 8;
+  for (const ReceiverSummary& s : summaries) w = std::max(w, s.outcome->id.size());
+  std::fprintf(out,
+               "%-*s %-6s %-10s %7s %6s %9s %9s %9s %9s\n",
+               static_cast<int>(w),
+               "receiver",
+               "class",
+               "method",
+               "epochs",
+               "avail",
+               "mean_m",
+               "std_m",
+               "median_m",
+               "p95_m");
+  for (const ReceiverSummary* s : WorstFirst(summaries)) {
+    for (const MethodStats& m : s->methods) {
+      std::fprintf(out,
+                   "%-*s %-6s %-10s %7zu %6.3f %9s %9s %9s %9s\n",
+                   static_cast<int>(w),
+                   s->outcome->id.c_str(),
+                   ClassName(s->predicted_class).c_str(),
+                   std::string(ToString(m.method)).c_str(),
+                   m.epochs,
+                   m.availability,
+                   Fixed(m.mean_m, 3).c_str(),
+                   Fixed(m.std_m, 3).c_str(),
+                   Fixed(m.median_m, 3).c_str(),
+                   Fixed(m.p95_m, 3).c_str());
+    }
+  }
+  std::fflush(out);
+}
+
+std::string WritePosFiles(const std::string& dir,
+                          const std::vector<ReceiverOutcome>& receivers,
+                          const std::vector<RunMethod>& methods,
+                          const std::vector<std::string>& info_lines) {
+  for (const ReceiverOutcome& rx : receivers) {
+    for (const RunMethod m : methods) {
+      const std::string path =
+          (std::filesystem::path(dir) / (rx.id + "-" + std::string(ToString(m)) + ".pos")).string();
+      std::ofstream out(path, std::ios::binary);
+      if (!out) return path;
+      gnss::PosWriter pos(out);
+      std::vector<std::string> info = info_lines;
+      info.push_back("receiver  : " + rx.id);
+      info.push_back("method    : " + std::string(ToString(m)) + " (" + MethodMeaning(m) + ")");
+      pos.WriteHeader(info);
+      for (const gnss::SppSolution& s : rx.solutions[Index(m)]) pos.Write(s);
+      out.close();
+      if (!out) return path;
+    }
+  }
+  return "";
+}
+
+}  // namespace canyon::tools
