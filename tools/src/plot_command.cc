@@ -148,52 +148,17 @@ gnss::Parsed<Truth> LoadTruth(const PlotErrorsArgs& a, std::string& usage) {
   return TruthOfReceiver(rows.value, a.truth_csv, a.receiver);
 }
 
-std::string TimeLabel(const gnss::GpsTime& t) {
-  std::string s = gnss::FormatCivil(gnss::CivilFromGpsTime(t, gnss::TimeSystem::kGpst), 3);
-  // Whole seconds without the ".000".
-  if (s.size() > 4 && s.compare(s.size() - 4, 4, ".000") == 0) s.resize(s.size() - 4);
-  return s;
-}
-
 plot::Chart TimeSeriesChart(const PlotErrorsArgs& a,
                             const std::vector<std::string>& labels,
                             const std::vector<SolutionErrors>& errors) {
-  plot::Chart chart;
-  chart.options.width_px = a.width_px;
-  chart.options.height_px = a.height_px;
-  chart.options.title = a.title.empty() ? "Horizontal error against the truth" : a.title;
-  chart.options.y.title = "horizontal error (m)";
-  chart.options.y.include_zero = true;
-  chart.options.y.min = 0.0;
-  if (a.max_error_m) chart.options.y.max = *a.max_error_m;
-  // Time from the first epoch of any file; minutes beyond two hours.
-  std::optional<gnss::GpsTime> t0, t1;
-  for (const SolutionErrors& e : errors) {
-    for (const EpochError& epoch : e.epochs) {
-      if (!t0 || epoch.time < *t0) t0 = epoch.time;
-      if (!t1 || epoch.time > *t1) t1 = epoch.time;
-    }
-  }
-  const bool minutes = t0 && (*t1 - *t0) > 7200.0;
-  const double unit_s = minutes ? 60.0 : 1.0;
-  // The time axis spans the data exactly (ticks within it).
-  if (t0 && *t1 > *t0) {
-    chart.options.x.min = 0.0;
-    chart.options.x.max = (*t1 - *t0) / unit_s;
-  }
-  chart.options.x.title =
-      t0 ? "time since " + TimeLabel(*t0) + " GPST (" + (minutes ? "min" : "s") + ")" : "time (s)";
-  for (std::size_t i = 0; i < errors.size(); ++i) {
-    plot::Series s;
-    s.name = labels[i];
-    s.line_width_px = 1.5;
-    for (const EpochError& epoch : errors[i].epochs) {
-      s.x.push_back((epoch.time - *t0) / unit_s);
-      s.y.push_back(epoch.error_h_m);
-    }
-    chart.series.push_back(std::move(s));
-  }
-  return chart;
+  plot::ChartOptions options;
+  options.width_px = a.width_px;
+  options.height_px = a.height_px;
+  options.title = a.title.empty() ? "Horizontal error against the truth" : a.title;
+  if (a.max_error_m) options.y.max = *a.max_error_m;
+  std::vector<const std::vector<EpochError>*> series;
+  for (const SolutionErrors& e : errors) series.push_back(&e.epochs);
+  return HorizontalErrorTimeChart(std::move(options), labels, series);
 }
 
 plot::Chart ScatterChart(const PlotErrorsArgs& a,

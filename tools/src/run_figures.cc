@@ -18,45 +18,17 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string TimeLabel(const gnss::GpsTime& t) {
-  std::string s = gnss::FormatCivil(gnss::CivilFromGpsTime(t, gnss::TimeSystem::kGpst), 3);
-  if (s.size() > 4 && s.compare(s.size() - 4, 4, ".000") == 0) s.resize(s.size() - 4);
-  return s;
-}
-
 plot::Chart ErrorsChart(const ReceiverSummary& s) {
-  plot::Chart chart;
-  chart.options.title = s.outcome->id + ": horizontal error against the truth (predicted " +
-                        std::string(aiding::ToString(s.predicted_class)) + ")";
-  chart.options.y.title = "horizontal error (m)";
-  chart.options.y.include_zero = true;
-  chart.options.y.min = 0.0;
-  std::optional<gnss::GpsTime> t0, t1;
+  plot::ChartOptions options;
+  options.title = s.outcome->id + ": horizontal error against the truth (predicted " +
+                  std::string(aiding::ToString(s.predicted_class)) + ")";
+  std::vector<std::string> labels;
+  std::vector<const std::vector<EpochError>*> series;
   for (const MethodStats& m : s.methods) {
-    for (const EpochError& e : m.errors) {
-      if (!t0 || e.time < *t0) t0 = e.time;
-      if (!t1 || e.time > *t1) t1 = e.time;
-    }
+    labels.push_back(std::string(ToString(m.method)));
+    series.push_back(&m.errors);
   }
-  const bool minutes = t0 && (*t1 - *t0) > 7200.0;
-  const double unit_s = minutes ? 60.0 : 1.0;
-  if (t0 && *t1 > *t0) {
-    chart.options.x.min = 0.0;
-    chart.options.x.max = (*t1 - *t0) / unit_s;
-  }
-  chart.options.x.title =
-      t0 ? "time since " + TimeLabel(*t0) + " GPST (" + (minutes ? "min" : "s") + ")" : "time (s)";
-  for (const MethodStats& m : s.methods) {
-    plot::Series series;
-    series.name = std::string(ToString(m.method));
-    series.line_width_px = 1.5;
-    for (const EpochError& e : m.errors) {
-      series.x.push_back((e.time - *t0) / unit_s);
-      series.y.push_back(e.error_h_m);
-    }
-    chart.series.push_back(std::move(series));
-  }
-  return chart;
+  return HorizontalErrorTimeChart(std::move(options), labels, series);
 }
 
 plot::Chart ScatterChart(const ReceiverSummary& s) {

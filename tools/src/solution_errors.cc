@@ -6,11 +6,13 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <utility>
 
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/time.h"
 
 namespace canyon::tools {
 namespace {
@@ -247,6 +249,55 @@ ErrorStats HorizontalStats(const std::vector<EpochError>& epochs) {
   s.p95_h_m = v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(n))) - 1];
   s.max_h_m = v.back();
   return s;
+}
+
+namespace {
+
+std::string TimeLabel(const gnss::GpsTime& t) {
+  std::string s = gnss::FormatCivil(gnss::CivilFromGpsTime(t, gnss::TimeSystem::kGpst), 3);
+  // Whole seconds without the ".000".
+  if (s.size() > 4 && s.compare(s.size() - 4, 4, ".000") == 0) s.resize(s.size() - 4);
+  return s;
+}
+
+}  // namespace
+
+plot::Chart HorizontalErrorTimeChart(plot::ChartOptions options,
+                                     const std::vector<std::string>& labels,
+                                     const std::vector<const std::vector<EpochError>*>& series) {
+  plot::Chart chart;
+  chart.options = std::move(options);
+  chart.options.y.title = "horizontal error (m)";
+  chart.options.y.include_zero = true;
+  chart.options.y.min = 0.0;
+  // Time from the first epoch of any series; minutes beyond two hours.
+  std::optional<gnss::GpsTime> t0, t1;
+  for (const std::vector<EpochError>* errors : series) {
+    for (const EpochError& epoch : *errors) {
+      if (!t0 || epoch.time < *t0) t0 = epoch.time;
+      if (!t1 || epoch.time > *t1) t1 = epoch.time;
+    }
+  }
+  const bool minutes = t0 && (*t1 - *t0) > 7200.0;
+  const double unit_s = minutes ? 60.0 : 1.0;
+  // The time axis spans the data exactly (ticks within it).
+  if (t0 && *t1 > *t0) {
+    chart.options.x.min = 0.0;
+    chart.options.x.max = (*t1 - *t0) / unit_s;
+  }
+  chart.options.x.title =
+      t0 ? "time since " + TimeLabel(*t0) + " GPST (" + (minutes ? "min" : "s") + ")" : "time (s)";
+  for (std::size_t i = 0; i < series.size(); ++i) {
+    plot::Series s;
+    s.name = labels[i];
+    s.line_width_px = 1.5;
+    for (const EpochError& epoch : *series[i]) {
+      s.x.push_back((epoch.time - *t0) / unit_s);
+      s.y.push_back(epoch.error_h_m);
+    }
+    chart.series.push_back(std::move(s));
+  }
+  return chart;
 }
 
 plot::Chart EastNorthScatterChart(plot::ChartOptions options,

@@ -89,4 +89,11 @@ plot::Chart EastNorthScatterChart(plot::ChartOptions options,
                                   const std::vector<std::string>& labels,
                                   const std::vector<const std::vector<EpochError>*>& series);
 
+// The horizontal error over time: `options` (title, size, y.max) with the axes titled, the y
+// axis from 0, time from the first epoch of any series (minutes beyond two hours), one line per
+// label and vector of `series`.
+plot::Chart HorizontalErrorTimeChart(plot::ChartOptions options,
+                                     const std::vector<std::string>& labels,
+                                     const std::vector<const std::vector<EpochError>*>& series);
+
 }  // namespace canyon::tools
