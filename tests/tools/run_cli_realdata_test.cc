@@ -36,12 +36,11 @@ std::vector<std::string> Split(const std::string& line) {
   return out;
 }
 
-TEST(RunCliRealData, GeonetStationsRecordedUnderAnOpenSky) {
-  CANYON_REQUIRE_SHARED_DATA(std::string(kGeonet) + "/07590920.05o");
+// A scenario naming the two GEONET recordings, written into `dir`. The true positions
+// (NOTES.md): 3040 as RTKLIB's tests use it, 0759 its header's approximate position (about a
+// metre from its surveyed point).
+fs::path WriteGeonetScenario(const fs::path& dir) {
   const std::string data = testing::SharedDataPath(kGeonet);
-  const fs::path dir = testing::MakeTempDir("run-geonet");
-  // The true positions (NOTES.md): 3040 as RTKLIB's tests use it, 0759 its header's
-  // approximate position (about a metre from its surveyed point).
   std::ofstream(dir / "geonet.yaml")
       << "name: geonet-baseline\n"
          "description: GEONET 0759 and 3040 (RTKLIB test data), GPS, 2005-04-02\n"
@@ -53,6 +52,13 @@ TEST(RunCliRealData, GeonetStationsRecordedUnderAnOpenSky) {
       << data << "/07590920.05o, lat_deg: 35.160875, lon_deg: 139.6138373, height_m: 70.15}\n"
       << "  - {id: \"3040\", description: GEONET station, model: geodetic, observations: " << data
       << "/30400920.05o, lat_deg: 35.1320571, lon_deg: 139.6243066, height_m: 73.908}\n";
+  return dir / "geonet.yaml";
+}
+
+TEST(RunCliRealData, GeonetStationsRecordedUnderAnOpenSky) {
+  CANYON_REQUIRE_SHARED_DATA(std::string(kGeonet) + "/07590920.05o");
+  const fs::path dir = testing::MakeTempDir("run-geonet");
+  WriteGeonetScenario(dir);
   const fs::path out = dir / "out";
   // The first 15 minutes: 31 epochs at 30 s.
   const auto r =
@@ -81,6 +87,28 @@ TEST(RunCliRealData, GeonetStationsRecordedUnderAnOpenSky) {
   EXPECT_EQ(wls_fde, 2);
   EXPECT_TRUE(fs::exists(out / "0759-cp-dd2cc.pos"));
   EXPECT_NE(ReadWholeFile(out / "report.md").find("0 simulated, 2 recorded"), std::string::npos);
+}
+
+// canyon errormap on a scenario whose receivers are all recorded: the epoch comes from their
+// files (the scenario has no `time`), so the open sky around them is good everywhere.
+TEST(RunCliRealData, ErrormapOfARecordedScenarioTakesTheTimeFromItsFiles) {
+  CANYON_REQUIRE_SHARED_DATA(std::string(kGeonet) + "/07590920.05o");
+  const fs::path dir = testing::MakeTempDir("errormap-geonet");
+  const fs::path yaml = WriteGeonetScenario(dir);
+  const auto r = RunCommand(Quoted(CanyonBinary()) + " errormap -q --scenario " +
+                            Quoted(yaml.string()) + " --area -50 -50 50 50 --spacing-m 25 --out " +
+                            Quoted((dir / "map").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream csv(dir / "map" / "errormap.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  int points = 0;
+  while (std::getline(csv, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    ++points;
+    EXPECT_NE(line.find(",good,"), std::string::npos) << line;
+  }
+  EXPECT_EQ(points, 16);
 }
 
 }  // namespace

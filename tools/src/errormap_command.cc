@@ -398,7 +398,7 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
       in.origin = first.position ? *first.position : first.trajectory.front().position;
       in.origin.height_m = 0.0;
     }
-    in.start = s.time.start;
+    in.start = p.scenario.time.start;  // with recorded receivers, the span their files give
     in.systems = s.systems;
     in.receiver = p.receivers.front().model;
     if (s.receivers.front().position) in.receiver_height_m = s.receivers.front().position->height_m;
