@@ -290,26 +290,6 @@ std::optional<ErrorLookup> ErrorMap::Lookup(const gnss::Geodetic& position,
   return Lookup(enu.x(), enu.y(), method);
 }
 
-std::vector<double> HorizontalErrors(const sim::ReceiverRun& run,
-                                     const gnss::NavData& nav,
-                                     const gnss::SppSolver& solver,
-                                     const Eigen::Vector3d& truth_ecef) {
-  const std::vector<gnss::SppSolution> solutions = gnss::SolveObservations(
-      solver, run.obs, nav, gnss::SignalPreferences::SingleFrequencyDefaults());
-  const gnss::LocalEnuFrame truth(gnss::GeodeticFromEcef(truth_ecef));
-  std::vector<double> errors;
-  errors.reserve(solutions.size());
-  for (const gnss::SppSolution& s : solutions) {
-    if (!gnss::HasPosition(s.status)) {
-      errors.push_back(std::numeric_limits<double>::quiet_NaN());
-      continue;
-    }
-    const Eigen::Vector3d e = truth.EnuFromEcef(s.rx_pos_ecef);
-    errors.push_back(std::hypot(e.x(), e.y()));
-  }
-  return errors;
-}
-
 namespace {
 
 // The horizontal variance (m^2) that the noise sigmas of the used satellites give the
@@ -349,16 +329,17 @@ double NoiseHorizontalVariance_m2(const gnss::SppSolution& s,
   return std::max(0.0, cov(0, 0) + cov(1, 1));
 }
 
-}  // namespace
-
-std::vector<double> ExpectedHorizontalErrors(const sim::ReceiverRun& run,
-                                             const gnss::NavData& nav,
-                                             const gnss::SppSolver& solver,
-                                             const Eigen::Vector3d& truth_ecef) {
+// HorizontalErrors and ExpectedHorizontalErrors: one SPP of the run, each fix's error against
+// the truth, with or without the expected noise.
+std::vector<double> FixErrors(const sim::ReceiverRun& run,
+                              const gnss::NavData& nav,
+                              const gnss::SppSolver& solver,
+                              const Eigen::Vector3d& truth_ecef,
+                              bool expected_noise) {
   const std::vector<gnss::SppSolution> solutions = gnss::SolveObservations(
       solver, run.obs, nav, gnss::SignalPreferences::SingleFrequencyDefaults());
   // The noise sigma of every tracked satellite, per epoch (labels are epoch by epoch).
-  std::vector<std::map<gnss::SatId, double>> sigmas(solutions.size());
+  std::vector<std::map<gnss::SatId, double>> sigmas(expected_noise ? solutions.size() : 0);
   for (const sim::SatelliteLabel& l : run.labels) {
     if (l.tracked && l.epoch < sigmas.size()) sigmas[l.epoch][l.sat] = l.code_noise_sigma_m;
   }
@@ -372,10 +353,27 @@ std::vector<double> ExpectedHorizontalErrors(const sim::ReceiverRun& run,
       continue;
     }
     const Eigen::Vector3d e = truth.EnuFromEcef(s.rx_pos_ecef);
-    errors.push_back(
-        std::sqrt(e.x() * e.x() + e.y() * e.y() + NoiseHorizontalVariance_m2(s, sigmas[i])));
+    errors.push_back(expected_noise ? std::sqrt(e.x() * e.x() + e.y() * e.y() +
+                                                NoiseHorizontalVariance_m2(s, sigmas[i]))
+                                    : std::hypot(e.x(), e.y()));
   }
   return errors;
+}
+
+}  // namespace
+
+std::vector<double> HorizontalErrors(const sim::ReceiverRun& run,
+                                     const gnss::NavData& nav,
+                                     const gnss::SppSolver& solver,
+                                     const Eigen::Vector3d& truth_ecef) {
+  return FixErrors(run, nav, solver, truth_ecef, /*expected_noise=*/false);
+}
+
+std::vector<double> ExpectedHorizontalErrors(const sim::ReceiverRun& run,
+                                             const gnss::NavData& nav,
+                                             const gnss::SppSolver& solver,
+                                             const Eigen::Vector3d& truth_ecef) {
+  return FixErrors(run, nav, solver, truth_ecef, /*expected_noise=*/true);
 }
 
 ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
@@ -480,8 +478,7 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
         const sim::ReceiverRun& run = sim.receivers[k];
         ErrorMapPoint& out = map.points[simulated[k]->slot];
         const std::vector<double> errors =
-            options.expected_noise ? ExpectedHorizontalErrors(run, nav, solver, truth_ecef[k])
-                                   : HorizontalErrors(run, nav, solver, truth_ecef[k]);
+            FixErrors(run, nav, solver, truth_ecef[k], options.expected_noise);
         double sum_m = 0.0;
         for (const double e : errors) {
           if (std::isnan(e)) continue;

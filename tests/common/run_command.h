@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "test_paths.h"
 
@@ -43,6 +44,25 @@ inline CommandResult RunCommand(const std::string& command) {
 }
 
 inline std::string Quoted(const std::string& s) { return "'" + s + "'"; }
+
+// The fields of a line of a CSV (or of any `sep`-separated) output: a trailing separator gives a
+// last empty field, as in the files canyon writes.
+inline std::vector<std::string> SplitFields(const std::string& line, char sep = ',') {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, sep)) out.push_back(cell);
+  if (!line.empty() && line.back() == sep) out.emplace_back();
+  return out;
+}
+
+// Every line of a CSV file, split into fields.
+inline std::vector<std::vector<std::string>> CsvRows(const std::filesystem::path& path) {
+  std::istringstream in(ReadWholeFile(path));
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(SplitFields(line));
+  return rows;
+}
 
 // The canyon command of this build with its arguments, for RunCommand.
 inline std::string Canyon(const std::string& args) { return Quoted(CanyonBinary()) + " " + args; }

@@ -29,18 +29,7 @@ using testing::Canyon;
 
 std::string FiveReceivers() { return Quoted(testing::ScenarioFile("five-receivers.yaml")); }
 
-std::vector<std::vector<std::string>> CsvRows(const fs::path& path) {
-  std::istringstream in(ReadWholeFile(path));
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> row;
-    std::istringstream fields(line);
-    for (std::string f; std::getline(fields, f, ',');) row.push_back(f);
-    if (!line.empty() && line.back() == ',') row.emplace_back();
-    rows.push_back(row);
-  }
-  return rows;
-}
+using testing::CsvRows;
 
 class ErrormapCli : public ::testing::Test {
  protected:

@@ -27,15 +27,6 @@ namespace fs = std::filesystem;
 
 constexpr char kGeonet[] = "geonet-baseline-2005";
 
-std::vector<std::string> Split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
 // A scenario naming the two GEONET recordings, written into `dir`. The true positions
 // (NOTES.md): 3040 as RTKLIB's tests use it, 0759 its header's approximate position (about a
 // metre from its surveyed point).
@@ -74,7 +65,7 @@ TEST(RunCliRealData, GeonetStationsRecordedUnderAnOpenSky) {
   int rows = 0, wls_fde = 0;
   while (std::getline(csv, line)) {
     ++rows;
-    const std::vector<std::string> f = Split(line);
+    const std::vector<std::string> f = testing::SplitFields(line);
     ASSERT_EQ(f.size(), 9u) << line;
     if (f[1] != "wls-fde") continue;
     ++wls_fde;

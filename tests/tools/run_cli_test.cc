@@ -39,15 +39,6 @@ const std::vector<std::string> kMethods = {
     "ls", "wls-fde", "sdm", "sdm-ne-wls", "cp-dd2cc", "cp-3dma"};
 const std::vector<std::string> kReceivers = {"RX1", "RX2", "RX3", "RX4", "RX5"};
 
-std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, sep)) out.push_back(cell);
-  if (!line.empty() && line.back() == sep) out.emplace_back();
-  return out;
-}
-
 std::vector<std::string> Lines(const std::string& text) {
   std::vector<std::string> out;
   std::istringstream in(text);
@@ -104,7 +95,7 @@ void CheckResultsCsv(const fs::path& root) {
   std::map<std::string, std::string> class_of;
   const std::regex three_decimals(R"(\d+\.\d{3})");
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> f = Split(lines[i], ',');
+    const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
     ASSERT_EQ(f.size(), 9u) << lines[i];
     seen.insert({f[0], f[1]});
     double epochs = 0, availability = 0, mean = 0, std_m = 0, median = 0, p95 = 0;
@@ -167,7 +158,7 @@ void CheckPosFiles(const fs::path& root) {
   std::map<std::string, std::size_t> epochs;
   const std::vector<std::string> lines = Lines(ReadWholeFile(root / "a" / "results.csv"));
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> f = Split(lines[i], ',');
+    const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
     epochs[f[0] + "-" + f[1]] = std::stoul(f[2]);
   }
   for (const std::string& rx : kReceivers) {
@@ -255,8 +246,8 @@ TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
   EXPECT_EQ(r.err, "");
   const std::vector<std::string> lines = Lines(ReadWholeFile(out / "results.csv"));
   ASSERT_EQ(lines.size(), 1u + 5u * 2u);
-  EXPECT_EQ(Split(lines[1], ',')[1], "cp-3dma");  // in the order asked
-  EXPECT_EQ(Split(lines[2], ',')[1], "ls");
+  EXPECT_EQ(testing::SplitFields(lines[1], ',')[1], "cp-3dma");  // in the order asked
+  EXPECT_EQ(testing::SplitFields(lines[2], ',')[1], "ls");
   // The map written is the map given.
   EXPECT_EQ(ReadWholeFile(out / "errormap.csv"), ReadWholeFile(map / "errormap.csv"));
   EXPECT_NE(ReadWholeFile(out / "report.md").find("read from"), std::string::npos);
@@ -342,7 +333,7 @@ TEST(RunCliMixed, RecordedAndSimulatedReceiversUnderAnOpenSky) {
   ASSERT_EQ(lines.size(), 1u + 2u * 6u);
   std::map<std::string, double> mean_m;
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::vector<std::string> f = Split(lines[i], ',');
+    const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
     ASSERT_EQ(f.size(), 9u) << lines[i];
     EXPECT_EQ(f[2], "11") << lines[i];
     EXPECT_EQ(f[8], "good") << lines[i];
