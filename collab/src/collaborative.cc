@@ -168,6 +168,10 @@ std::string CollabOptions::Validate() const {
     return "CollabOptions::helper_agreement_m = " + Fixed(helper_agreement_m, 3) +
            ", must be > 0";
   }
+  if (!(helper_max_height_error_m > 0)) {
+    return "CollabOptions::helper_max_height_error_m = " + Fixed(helper_max_height_error_m, 3) +
+           ", must be > 0";
+  }
   if (!(dd_match_radius_m > 0 && dd_match_radius_m <= 1000.0)) {
     return "CollabOptions::dd_match_radius_m = " + Fixed(dd_match_radius_m, 3) +
            ", must be in (0, 1000]";
@@ -249,10 +253,19 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
   }
 
   // CP-3DMA: the bad (and optionally medium) receivers from the good (optionally medium) ones.
+  // A helper's fix must be near the city's ground: the FDE of a receiver with two faulty
+  // satellites can exclude two good ones instead, and the fix that follows the faults passes
+  // its own test but lies a hundred metres above or below the street.
+  const auto on_the_ground = [&](const ReceiverEpochResult& r) {
+    const aiding::ShadowMatcher& m = aided_.matcher();
+    const double up_m = m.frame().EnuFromEcef(r.aided.initial.rx_pos_ecef).z();
+    return std::abs(up_m - m.CandidateUp(up_m)) <= options_.helper_max_height_error_m;
+  };
   const auto helps = [&](const ReceiverEpochResult& r) {
     return r.sdm_pos_ecef && std::isfinite(r.predicted_error_m) &&
            (r.predicted_class == aiding::ErrorClass::kGood ||
-            (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium));
+            (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium)) &&
+           on_the_ground(r);
   };
   const auto helped = [&](const ReceiverEpochResult& r) {
     return r.predicted_class == aiding::ErrorClass::kBad ||
@@ -276,15 +289,26 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
     if (candidates.size() > static_cast<std::size_t>(options_.max_helpers)) {
       candidates.resize(static_cast<std::size_t>(options_.max_helpers));
     }
+    const auto helper_pos_ecef = [&](std::size_t h) -> Eigen::Vector3d {
+      if (options_.helper_at_sdm) return *out[h].sdm_pos_ecef;
+      // The fix, at the city's ground height (the SDM position's): a helper's height is the
+      // worst of its coordinates, and it enters every single difference.
+      const aiding::ShadowMatcher& m = aided_.matcher();
+      Eigen::Vector3d enu = m.frame().EnuFromEcef(out[h].aided.initial.rx_pos_ecef);
+      enu.z() = m.CandidateUp(enu.z());
+      return m.frame().EcefFromEnu(enu);
+    };
     if (options_.dd_shadow_matching) {
       // The helpers' single differences and the city together (dd_shadow_matching.h).
       std::vector<DdMatchReceiver> helpers;
       for (const std::size_t h : candidates) {
         helpers.push_back({receivers[h].rx_time, receivers[h].measurements, kept_3dma[h],
-                           *out[h].sdm_pos_ecef});
+                           helper_pos_ecef(h),
+                           static_cast<int>(out[h].aided.initial.excluded.size()),
+                           out[h].predicted_error_m});
         HelperContribution c;
         c.helper_id = receivers[h].id;
-        c.helper_pos_ecef = *out[h].sdm_pos_ecef;
+        c.helper_pos_ecef = helper_pos_ecef(h);
         c.note = "single differences in the DD shadow matching";
         s.helpers.push_back(std::move(c));
       }
@@ -303,6 +327,9 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
                                   *r.sdm_pos_ecef};
       s.dd_match = DdShadowMatch(lattice, matcher.frame(), r.aided.satellites, rover, helpers,
                                  nav, options_.dd_match);
+      for (const auto& [h, sat] : s.dd_match.helper_excluded) {
+        s.helpers[h].dd_excluded.push_back(sat);
+      }
       if (s.dd_match.matched && s.dd_match.num_helpers > 0) {
         s.status = CollabStatus::kCorrected;
         s.pos_ecef = s.dd_match.pos_ecef;
@@ -310,13 +337,17 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       } else {
         s.status = CollabStatus::kNoHelper;
       }
+      for (const std::size_t h : s.dd_match.helpers_dropped) {
+        s.helpers[h].used = false;
+        s.helpers[h].note = "dropped: its single differences disagree with another helper's";
+      }
       continue;
     }
     const Eigen::Vector3d rover_apriori_ecef = *r.sdm_pos_ecef;
     std::vector<double> helper_error_m;
     for (const std::size_t h : candidates) {
       HelperContribution c = Baseline(dd_, receivers[b], kept_3dma[b], rover_apriori_ecef,
-                                      receivers[h], kept_3dma[h], *out[h].sdm_pos_ecef, nav);
+                                      receivers[h], kept_3dma[h], helper_pos_ecef(h), nav);
       c.used = c.dd_status == gnss::DdStatus::kConverged;
       const double e_m = std::max(out[h].predicted_error_m, options_.min_helper_error_m);
       c.weight = c.used ? 1.0 / (e_m * e_m) : 0.0;

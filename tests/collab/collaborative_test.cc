@@ -10,6 +10,7 @@
 #include <functional>
 #include <map>
 #include <numeric>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -177,6 +178,11 @@ TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
   EXPECT_EQ(MostFrequent(s.classes.at("RX1")), aiding::ErrorClass::kGood);
   EXPECT_EQ(MostFrequent(s.classes.at("RX2")), aiding::ErrorClass::kGood);
   EXPECT_EQ(MostFrequent(s.classes.at("RX5")), aiding::ErrorClass::kBad);
+  // The bound for the bad receiver: CP-3DMA at most half of LS, and below SDM (the
+  // paper: 17.9 m against LS 26.6 m and SDM 19.3 m).
+  const auto& rx5 = s.errors.at("RX5");
+  EXPECT_LE(rx5.at("cp-3dma").Mean(), 0.5 * rx5.at("ls").Mean());
+  EXPECT_LT(rx5.at("cp-3dma").Mean(), rx5.at("sdm").Mean());
   for (const auto& [id, e] : s.errors) {
     for (const char* m : {"ls", "wls-fde", "sdm", "cp-dd2cc", "cp-3dma"}) {
       EXPECT_EQ(e.at(m).v.size(), s.epochs.size()) << id << " " << m;  // every epoch solved
@@ -191,6 +197,185 @@ TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
       }
     }
   }
+}
+
+// The check of the helpers against each other (dd_shadow_matching.h), with the two open-sky
+// receivers at their true positions: nothing to say on clean data; a 50 m bias on one
+// satellite leaves that satellite out of both; a helper placed 100 m off is dropped, the one
+// whose FDE excluded more satellites when both look alike.
+TEST(Collaborative, HelpersAreCheckedAgainstEachOther) {
+  const FiveReceivers& f = Shared();
+  const DdMatchOptions options;
+  int epochs = 0;
+  for (std::size_t k = 0; k < 121; k += 30) {
+    std::vector<ReceiverEpochInput> in = Inputs(f, k);
+    const auto check = [&](const std::vector<gnss::CodeMeasurement>& rx1_m,
+                           const Eigen::Vector3d& rx1_pos_ecef, int rx1_exclusions) {
+      const std::vector<DdMatchReceiver> helpers = {
+          {in[0].rx_time, rx1_m, {}, rx1_pos_ecef, rx1_exclusions, 2.0},
+          {in[1].rx_time, in[1].measurements, {}, f.truth_ecef[1], 0, 3.0}};
+      return CheckHelpers(helpers, f.p.nav, options);
+    };
+    // The clean data may have a reflection at one of the two (the park's edge): at most one
+    // satellite out, in both.
+    const HelperCheck clean = check(in[0].measurements, f.truth_ecef[0], 0);
+    EXPECT_TRUE(clean.dropped.empty()) << k;
+    EXPECT_LE(clean.excluded.size(), 2u) << k;
+
+    std::vector<gnss::CodeMeasurement> biased = in[0].measurements;
+    ASSERT_GE(biased.size(), 6u);
+    std::size_t j = 0;  // a satellite the clean check kept
+    while (std::any_of(clean.excluded.begin(), clean.excluded.end(),
+                       [&](const auto& e) { return e.second == biased[j].sat; })) {
+      ++j;
+    }
+    biased[j].pseudorange_m += 50.0;
+    const HelperCheck one = check(biased, f.truth_ecef[0], 0);
+    EXPECT_TRUE(one.dropped.empty()) << k;
+    std::set<std::pair<std::size_t, gnss::SatId>> expected(clean.excluded.begin(),
+                                                            clean.excluded.end());
+    expected.insert({0, biased[j].sat});
+    expected.insert({1, biased[j].sat});
+    EXPECT_EQ(std::set(one.excluded.begin(), one.excluded.end()), expected) << k;
+
+    // 100 m east: every single difference off by up to 100 m cos(elevation).
+    const gnss::LocalEnuFrame at(gnss::GeodeticFromEcef(f.truth_ecef[0]));
+    const Eigen::Vector3d off_ecef = at.EcefFromEnu(Eigen::Vector3d(100.0, 0.0, 0.0));
+    EXPECT_EQ(check(in[0].measurements, off_ecef, 2).dropped, std::vector<std::size_t>{0}) << k;
+    // Alike in exclusions: the higher predicted error goes (RX2's 3 m).
+    EXPECT_EQ(check(in[0].measurements, off_ecef, 0).dropped, std::vector<std::size_t>{1}) << k;
+    ++epochs;
+  }
+  EXPECT_EQ(epochs, 5);
+}
+
+// A good helper whose pseudoranges carry +50 m on two satellites (its two of the highest C/N0,
+// the highest in the sky): the checks keep the bias out of every correction, and the receivers
+// it helps end where they would be had those two measurements never been made (within 2 m).
+//
+// Three runs of the same 121 epochs: clean; "removed", RX1 without the two satellites; and
+// "biased". The bias is caught by one of three checks, in every epoch: RX1's own FDE (layer
+// one), the check of the helpers against each other (dd_shadow_matching.h), or the height of
+// RX1's fix, a hundred metres off the ground when its FDE excluded two good satellites
+// instead. The corrections of the biased run are compared with the removed run's where the
+// same helpers were used; the other epochs (RX1 dropped), and the distance to the clean run,
+// are printed: losing information moves a deep-canyon receiver by more than the bias does.
+// The medium receivers are corrected too here, so that several receivers take help.
+TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
+  const FiveReceivers& f = Shared();
+  CollabOptions o = Options(f);
+  o.medium_helped = true;
+  // RX1's two satellites of the highest C/N0 at epoch k (the same in every run).
+  std::vector<std::vector<gnss::SatId>> faulty(f.run.receivers.front().obs.epochs.size());
+  for (std::size_t k = 0; k < faulty.size(); ++k) {
+    std::vector<gnss::CodeMeasurement> m = Inputs(f, k)[0].measurements;
+    ASSERT_GE(m.size(), 2u);
+    std::stable_sort(m.begin(), m.end(), [](const auto& a, const auto& b) {
+      return a.cn0_dbhz.value_or(0) > b.cn0_dbhz.value_or(0);
+    });
+    faulty[k] = {m[0].sat, m[1].sat};
+  }
+  const auto modified = [&](bool bias) {
+    std::size_t k = 0;
+    return [&, bias, k](std::vector<ReceiverEpochInput>& in) mutable {
+      ASSERT_EQ(in[0].id, "RX1");
+      std::vector<gnss::CodeMeasurement>& m = in[0].measurements;
+      const std::vector<gnss::SatId>& sats = faulty[k++];
+      const auto is_faulty = [&](const gnss::CodeMeasurement& x) {
+        return std::find(sats.begin(), sats.end(), x.sat) != sats.end();
+      };
+      if (!bias) {
+        std::erase_if(m, is_faulty);
+        return;
+      }
+      for (gnss::CodeMeasurement& x : m) {
+        if (is_faulty(x)) x.pseudorange_m += 50.0;
+      }
+    };
+  };
+  const RunSummary clean = RunAll(f, o);
+  const RunSummary removed = RunAll(f, o, modified(false));
+  const RunSummary biased = RunAll(f, o, modified(true));
+
+  const auto used_helpers = [](const CollabSolution& s) {
+    std::vector<std::string> ids;
+    for (const HelperContribution& h : s.helpers) {
+      if (h.used) ids.push_back(h.helper_id);
+    }
+    std::sort(ids.begin(), ids.end());
+    return ids;
+  };
+  const auto horizontal_m = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+    return gnss::LocalEnuFrame(gnss::GeodeticFromEcef(a)).EnuFromEcef(b).head<2>().norm();
+  };
+  int rx1_used = 0, caught_by_fde = 0, caught_by_helpers = 0, rx1_dropped = 0;
+  int fde_caught_epochs = 0;  // RX1's own FDE excluded both faulty satellites
+  for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
+    const std::vector<gnss::SatId>& ex = biased.epochs[k][0].aided.initial.excluded;
+    fde_caught_epochs += std::all_of(faulty[k].begin(), faulty[k].end(), [&](const auto& sat) {
+      return std::find(ex.begin(), ex.end(), sat) != ex.end();
+    });
+  }
+  std::vector<double> same_helpers_m, rx1_dropped_m, to_clean_m;
+  for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
+    const ReceiverEpochResult& rx1 = biased.epochs[k][0];
+    const std::set<gnss::SatId> rx1_used_sats(rx1.aided.solution.used.begin(),
+                                              rx1.aided.solution.used.end());
+    for (std::size_t i = 1; i < biased.epochs[k].size(); ++i) {
+      const ReceiverEpochResult& b = biased.epochs[k][i];
+      if (b.cp_3dma.status != CollabStatus::kCorrected) continue;
+      // Where RX1 helped, neither faulty satellite entered.
+      const std::vector<std::string> ids = used_helpers(b.cp_3dma);
+      if (std::find(ids.begin(), ids.end(), "RX1") == ids.end()) {
+        const std::vector<std::string> ids_removed = used_helpers(removed.epochs[k][i].cp_3dma);
+        rx1_dropped += std::find(ids_removed.begin(), ids_removed.end(), "RX1") != ids_removed.end();
+      }
+      for (const HelperContribution& h : b.cp_3dma.helpers) {
+        if (h.helper_id != "RX1" || !h.used) continue;
+        ++rx1_used;
+        for (const gnss::SatId& sat : faulty[k]) {
+          const bool by_helpers =
+              std::find(h.dd_excluded.begin(), h.dd_excluded.end(), sat) != h.dd_excluded.end();
+          EXPECT_TRUE(!rx1_used_sats.count(sat) || by_helpers)
+              << "epoch " << k << " " << b.id << ": " << sat.ToString() << " of RX1 entered";
+          caught_by_fde += !rx1_used_sats.count(sat);
+          caught_by_helpers += rx1_used_sats.count(sat) && by_helpers;
+        }
+      }
+      const ReceiverEpochResult& r = removed.epochs[k][i];
+      if (r.cp_3dma.status == CollabStatus::kCorrected) {
+        const double move_m = horizontal_m(r.cp_3dma.pos_ecef, b.cp_3dma.pos_ecef);
+        (used_helpers(r.cp_3dma) == used_helpers(b.cp_3dma) ? same_helpers_m : rx1_dropped_m)
+            .push_back(move_m);
+      }
+      const ReceiverEpochResult& c = clean.epochs[k][i];
+      if (c.cp_3dma.status == CollabStatus::kCorrected) {
+        to_clean_m.push_back(horizontal_m(c.cp_3dma.pos_ecef, b.cp_3dma.pos_ecef));
+      }
+    }
+  }
+  const auto describe = [](std::vector<double> v) {
+    if (v.empty()) return std::string("none");
+    std::sort(v.begin(), v.end());
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%zu, median %.2f m, p95 %.2f m, max %.2f m", v.size(),
+                  v[v.size() / 2], v[static_cast<std::size_t>(0.95 * (v.size() - 1))], v.back());
+    return std::string(buf);
+  };
+  std::printf("biased helper RX1 (+50 m on two satellites): its FDE excluded both in %d of "
+              "%zu epochs; corrections of the others:\n"
+              "  RX1 used %d times: faulty satellites excluded by its own FDE %d, by the check "
+              "between helpers %d; RX1 not a helper where it was one without the bias %d times\n"
+              "  against the run without the two measurements, same helpers: %s\n"
+              "  against the run without the two measurements, RX1 dropped: %s\n"
+              "  against the clean run: %s\n",
+              fde_caught_epochs, biased.epochs.size(), rx1_used, caught_by_fde, caught_by_helpers, rx1_dropped,
+              describe(same_helpers_m).c_str(), describe(rx1_dropped_m).c_str(),
+              describe(to_clean_m).c_str());
+  ASSERT_GT(rx1_used, 100);
+  ASSERT_GT(same_helpers_m.size(), 100u);
+  EXPECT_GT(caught_by_helpers + rx1_dropped, 0);  // the FDE alone does not catch every one
+  EXPECT_LT(*std::max_element(same_helpers_m.begin(), same_helpers_m.end()), 2.0);
 }
 
 // The bad receiver with only a medium and another bad one beside it: no helper, so it keeps

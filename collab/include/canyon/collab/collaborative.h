@@ -6,7 +6,11 @@
 //     satellites the skymask at the SDM position predicts NLOS excluded and WLS-FDE on the rest
 //     (sdm-ne-wls). Its class good / medium / bad is the predicted error map's at the SDM
 //     position (the map of aiding/errormap.h).
-//  2. CP-3DMA, the paper's method: every bad receiver b is corrected from the good ones h,
+//  2. CP-3DMA, the paper's method: every bad receiver b is corrected from the good ones h
+//     (those whose fix is also near the city's ground). By default (dd_shadow_matching) by
+//     shadow matching on its single differences against the helpers, checked against each
+//     other and made into one virtual reference (dd_shadow_matching.h); otherwise as in the
+//     paper,
 //         r_b = r_SDM,h + Δr_DD,h→b,
 //     Δr the code double-difference baseline (gnss/double_difference.h) over the satellites both
 //     kept in layer one, with the DD consistency check ("layer two"); several helpers are
@@ -88,7 +92,18 @@ struct CollabOptions {
   // off: the DD baseline from each helper over the satellites both kept in layer one, averaged
   // (the paper's r_b = r_SDM,h + dr_DD,h->b).
   bool dd_shadow_matching = true;
-  double dd_match_radius_m = 60.0;
+  // The search must reach the truth from the SDM position, which for a bad receiver is often
+  // 50-90 m away (RX5 of five-receivers.yaml: p95 94 m; mean errors 29.8 / 19.2 / 14.8 m with
+  // 40 / 60 / 100 m; 14.8 m with 150 m at twice the time).
+  double dd_match_radius_m = 100.0;
+  // Where a helper is: its WLS-FDE fix (default) or its SDM position (the paper's r_SDM,h).
+  // Where every satellite is in line of sight, shadow matching has little to tell candidates
+  // apart and its position is the weaker one (RX1 of five-receivers.yaml, 120 s: SDM 7.57 m,
+  // WLS-FDE 1.97 m); a helper is good because the map says its fix is.
+  bool helper_at_sdm = false;
+  // A receiver helps only if its fix is within this of the candidates' height above the city's
+  // ground (aiding::ShadowMatcher::CandidateUp), in metres.
+  double helper_max_height_error_m = 30.0;
   DdMatchOptions dd_match;
 
   // The class is the map's at the SDM position (the paper), or the worse of the map's at the

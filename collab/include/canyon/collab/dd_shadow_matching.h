@@ -6,25 +6,47 @@
 // ION GNSS+ 2016) with the helpers' single differences
 // in place of the receiver's own pseudoranges: the difference cancels the satellite clocks and
 // orbits and the atmosphere (tens of metres apart, to the centimetre), and what is left is the
-// receiver clock difference, per constellation, and the rover's NLOS and multipath errors.
+// receiver clock difference and the rover's NLOS and multipath errors.
 //
-// For a candidate c and a satellite k, with the helper h at its (SDM) position r_h:
-//   s_k(c) = (P_rover^k - P_h^k) - (|x_k - c| - |x_k' - r_h|)        (x_k, x_k': the satellite
-//            at the two emission instants, in the ECEF frame of reception),
-//   e_k(c) = s_k(c) - dt_g(c),   dt_g(c) the median of s_k(c) over the satellites of the
-//            constellation the candidate's skymask predicts in line of sight,
-// and the candidate's cost, summed over satellites and helpers (sigma the code noise):
+// Helpers are checked against each other first (the helpers' layer two): for every pair of
+// helpers, both at known positions, the single differences of their common satellites,
+//   d_k = (P_i^k - P_j^k) - (|x_k - r_i| - |x_k - r_j|),
+// less their median (per clock group) must stay within helper_consistency_m. When at most
+// max_inconsistent_per_pair satellites do not, they are dropped from both helpers of the pair
+// (with two helpers there is no telling which of them carries the fault); when more do, one
+// helper's position is wrong (its FDE excluded good satellites and the fix followed the faulty
+// ones), and the less trusted of the two is dropped: the one whose own FDE excluded more
+// satellites, then the one of the higher predicted error.
+//
+// The helpers left make one virtual reference receiver: per helper and satellite
+//   b_k,h = P_h^k - |x_k' - r_h|     (x_k': the satellite at the helper's emission instant, in
+//                                     the ECEF frame of its reception),
+// its clock, the satellite clock and orbit errors and the atmosphere; each helper's b brought
+// to the clock of the first (most trusted) helper by the median difference over their common
+// satellites, then averaged per satellite into b_k. For a candidate c and a satellite k:
+//   s_k(c) = (P_rover^k - b_k) - |x_k - c|,
+//   e_k(c) = s_k(c) - dt(c),   dt(c) the median of s_k(c) over the satellites of the clock
+//            group that the candidate's skymask predicts in line of sight,
+// and the candidate's cost, summed over satellites (sigma the code noise):
 //   predicted line of sight: min(e^2 / (2 sigma^2), truncation)  (a Gaussian, truncated so that
 //                            a wrong prediction costs a bounded amount);
 //   predicted NLOS:          nlos_cost when e >= -2 sigma (an NLOS delay is positive), else as
-//                            if in line of sight (a negative error cannot be a reflection).
-// The estimate is the cost-weighted mean, exp(-(cost - best)), of the candidates within
-// `tie` of the best. A constellation without a predicted line-of-sight satellite at a candidate
-// contributes nlos_cost per satellite there.
+//                            if in line of sight (a negative error cannot be a reflection);
+// less cn0_weight times the candidate's shadow-matching score. The estimate is the
+// cost-weighted mean, exp(-(cost - best)), of the candidates within `tie` of the best. A clock
+// group without a predicted line-of-sight satellite at a candidate contributes nlos_cost per
+// satellite there.
+//
+// The clock group is one for all constellations by default (common_clock): for receivers of
+// one model the inter-system hardware delays cancel in the single difference, and the system
+// time offsets are in the broadcast clocks, so a GPS + GLONASS receiver with three satellites
+// in line of sight keeps two constraints on its horizontal position. With receivers of
+// different models, one clock per constellation (common_clock = false).
 #pragma once
 
 #include <set>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +69,9 @@ struct DdMatchOptions {
   // The C/N0 evidence of shadow matching added: cost - cn0_weight * S, S the candidate's
   // shadow-matching score (aiding::CandidateScore, over the rover's observed satellites).
   double cn0_weight = 1.0;
+  bool common_clock = true;           // one receiver clock difference for all constellations
+  double helper_consistency_m = 15.0;  // largest |d_k - median| between two helpers (m)
+  int max_inconsistent_per_pair = 2;   // more: one of the two helpers is dropped
   gnss::EphemerisSelectionOptions ephemeris;
 };
 
@@ -56,6 +81,9 @@ struct DdMatchReceiver {
   std::span<const gnss::CodeMeasurement> measurements;
   std::set<gnss::SatId> kept;  // the satellites it may use (layer one); empty: all
   Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();  // helper: its position; rover: approx.
+  // Helpers: how far to trust them when two disagree (fewer exclusions, then lower error win).
+  int fde_exclusions = 0;
+  double predicted_error_m = 0.0;
 };
 
 struct DdMatchResult {
@@ -67,7 +95,21 @@ struct DdMatchResult {
   int num_best = 0;        // within `tie` of the best
   int num_helpers = 0;     // helpers with enough common satellites
   int num_satellites = 0;  // rover satellites scored (common with at least one helper)
+  // What the check between helpers dropped: satellites (helper index, satellite), and whole
+  // helpers (index into `helpers`).
+  std::vector<std::pair<std::size_t, gnss::SatId>> helper_excluded;
+  std::vector<std::size_t> helpers_dropped;
 };
+
+// The helpers' layer two alone: which helpers DdShadowMatch drops and which of their
+// satellites it leaves out (helper indices into `helpers`).
+struct HelperCheck {
+  std::vector<std::size_t> dropped;
+  std::vector<std::pair<std::size_t, gnss::SatId>> excluded;
+};
+HelperCheck CheckHelpers(std::span<const DdMatchReceiver> helpers,
+                         const gnss::NavData& nav,
+                         const DdMatchOptions& options);
 
 // `satellites`: the rover's observed satellites with their directions (aiding::EpochSatellites;
 // only the tracked ones are used); `frame`: the mesh ENU frame of the candidates.
