@@ -51,5 +51,6 @@ target_link_libraries(aiding_errormap_test PRIVATE canyon::scenarios)
 # ... and urban-drive.yaml.
 target_link_libraries(aiding_urban_drive_sdm_test PRIVATE canyon::scenarios)
 canyon_add_tests(collab canyon::collab canyon::scenarios)
+canyon_add_tests(dds canyon::dds)
 canyon_add_tests(plot canyon::plot)
 canyon_add_tests(tools canyon::gnss canyon::citymodels)

@@ -1,0 +1,160 @@
+// Conversions between canyon's library types and the DDS messages of dds/idl (canyon::msg, the
+// C++ that fastddsgen generates from them). They live here and nowhere else (docs/dds.md).
+//
+// Exactness: times, pseudoranges and every ephemeris field are copied bit for bit, so
+// library -> message -> library gives back equal values (tests/dds/convert_test.cc).
+// Conversions from a message assume it passed validate.h; they never read out of bounds
+// whatever it holds, but the values of an unvalidated message mean nothing.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "canyon/aiding/errormap.h"
+#include "canyon/collab/collaborative.h"
+#include "canyon/gnss/ephemeris.h"
+#include "canyon/gnss/measurement.h"
+#include "canyon/gnss/observation.h"
+#include "canyon/gnss/sat_id.h"
+#include "canyon/gnss/spp.h"
+#include "canyon/gnss/time.h"
+#include "canyon/msg/NavData.h"
+#include "canyon/msg/RawEpoch.h"
+#include "canyon/msg/ServerStatus.h"
+#include "canyon/msg/Solution.h"
+
+namespace canyon::dds {
+
+// The capacities of the IDL (dds/idl): what a message can hold at all. validate.h accepts less.
+inline constexpr std::size_t kIdCapacity = 255;  // agent, source and server ids
+inline constexpr std::size_t kReceiverModelCapacity = 64;
+inline constexpr std::size_t kMeasurementCapacity = 1024;   // RawEpoch::measurements
+inline constexpr std::size_t kKeplerCapacity = 2048;        // NavData::kepler
+inline constexpr std::size_t kGlonassCapacity = 512;        // NavData::glonass
+inline constexpr std::size_t kTimeCorrectionCapacity = 32;  // NavData::time_corrections
+inline constexpr std::size_t kSatelliteListCapacity = 256;  // Solution::used, ::excluded
+inline constexpr std::size_t kHelperCapacity = 16;          // Solution::helpers
+inline constexpr std::size_t kMethodCapacity = 16;
+inline constexpr std::size_t kStatusCapacity = 24;
+
+// A conversion that can fail on what it is given: `value` is meaningful when `error` is empty.
+template <typename T>
+struct Result {
+  T value{};
+  std::string error;  // "" or what did not fit, e.g. "3000 Kepler ephemerides, at most 2048"
+  bool ok() const { return error.empty(); }
+};
+
+// ---- Time and satellites -------------------------------------------------------------------
+msg::GnssTime ToMessage(const gnss::GpsTime& t);
+gnss::GpsTime FromMessage(const msg::GnssTime& t);  // week * 604800 s + tow_ns, exactly
+msg::SatelliteId ToMessage(const gnss::SatId& sat);
+gnss::SatId FromMessage(const msg::SatelliteId& sat);
+
+// ---- Raw epochs (rt/canyon/raw) --------------------------------------------------------------
+// What identifies the epoch besides its measurements.
+struct RawEpochHeader {
+  std::string agent_id;  // at most kIdCapacity characters (validate.h allows 1..64)
+  std::uint64_t sequence_number = 0;
+  std::string receiver_model;  // at most kReceiverModelCapacity characters
+};
+
+// A RINEX observation epoch: one RawMeasurement per satellite and pseudorange code with a
+// value (> 0), in the epoch's satellite order and the header's code order; with each, the
+// carrier phase (L) and Doppler (D) of the same band and attribute and the C/N0 (S) picked as
+// gnss::ExtractCodeMeasurements picks it (same band and attribute, else same band; only when
+// the header's signal strength unit is dB-Hz or unstated). GLONASS frequency numbers come from
+// the header's GLONASS SLOT / FRQ #. Fails on an event epoch (flags 2-5, or no time), on more
+// measurements than kMeasurementCapacity and on strings longer than their capacity.
+Result<msg::RawEpoch> ToRawEpochMessage(const RawEpochHeader& header,
+                                        const gnss::ObsHeader& obs_header,
+                                        const gnss::ObsEpoch& epoch);
+// The measurements an SPP solver takes (pseudorange, C/N0, LLI of the pseudorange), as they are.
+Result<msg::RawEpoch> ToRawEpochMessage(const RawEpochHeader& header,
+                                        const gnss::GpsTime& rx_time,
+                                        std::span<const gnss::CodeMeasurement> measurements);
+
+// Every measurement of the message as a gnss::CodeMeasurement, in message order.
+std::vector<gnss::CodeMeasurement> CodeMeasurementsFromMessage(const msg::RawEpoch& epoch);
+// One measurement per satellite: the first code of `preferences` that the satellite has, as
+// gnss::ExtractCodeMeasurements chooses from a RINEX epoch (satellites in order of first
+// appearance; satellites without a preferred code are left out).
+std::vector<gnss::CodeMeasurement> CodeMeasurementsFromMessage(
+    const msg::RawEpoch& epoch, const gnss::SignalPreferences& preferences);
+// What collab::CollaborativeSolver takes: id, time tag and the preferred measurements.
+collab::ReceiverEpochInput ReceiverEpochInputFromMessage(
+    const msg::RawEpoch& epoch, const gnss::SignalPreferences& preferences);
+
+// ---- Navigation data (rt/canyon/nav) ---------------------------------------------------------
+// Every ephemeris (Kepler sets in satellite then toe order, GLONASS likewise), the Klobuchar
+// sets, the NeQuick coefficients, the time-system corrections and the leap seconds. Not carried:
+// the header text, comments, source lines and skipped-record counts. Fails when a list is
+// longer than its capacity (send a window: NavDataWindow).
+Result<msg::NavData> ToNavMessage(std::string_view source_id, const gnss::NavData& nav);
+gnss::NavData NavDataFromMessage(const msg::NavData& message);
+// The ephemerides whose toe is within half_width_s of `t` (the rest of `nav` as it is), for a
+// message that has to stay within the capacities.
+gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, double half_width_s);
+
+// ---- Solutions (rt/canyon/solution) ----------------------------------------------------------
+// The methods a solution message can carry, as canyon run names them.
+inline constexpr std::string_view kSolutionMethods[] = {
+    "ls", "wls-fde", "sdm", "sdm-ne-wls", "cp-dd2cc", "cp-3dma"};
+
+// One method's solution of one receiver epoch, as canyon run records it (tools/src/run_command.cc):
+//   ls          result.ls
+//   wls-fde     result.aided.initial
+//   sdm-ne-wls  result.aided.solution; excluded = FDE-excluded then result.aided.excluded_nlos
+//   sdm, cp-dd2cc, cp-3dma
+//               their position with the wls-fde solution's status, covariance and satellites
+//               (a position with a status that has none is reported as "converged"); cp-*:
+//               collab_status and the helpers whose baselines were used.
+// Every message carries the receiver's predicted class and error. Fails on an unknown method
+// or a list longer than its capacity; a method without a fix is a message with
+// has_position = false, not a failure.
+Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result,
+                                        std::string_view method);
+
+// A solution message back in the library's terms, for the agent's .pos writer
+// (gnss::PosWriter::Write takes `solution`).
+struct AgentSolution {
+  std::string agent_id;
+  std::string method;
+  // status (spp_status; kTooFewSatellites for a name it does not know), time, rx_pos_ecef,
+  // pos_cov_ecef, used, excluded; the rest is empty.
+  gnss::SppSolution solution;
+  bool has_position = false;
+  std::string collab_status;  // "" unless cp-dd2cc / cp-3dma
+  aiding::ErrorClass predicted_class = aiding::ErrorClass::kBad;
+  std::optional<double> predicted_error_m;
+  std::vector<std::string> helpers;
+};
+AgentSolution SolutionFromMessage(const msg::Solution& message);
+
+// ---- Server status (rt/canyon/status) --------------------------------------------------------
+struct ServerStatus {
+  std::string server_id;
+  gnss::GpsTime time;
+  double uptime_s = 0.0;
+  std::uint32_t agents_seen = 0;
+  std::uint32_t agents_alive = 0;
+  std::uint64_t epochs_processed = 0;
+  std::uint64_t samples_received = 0;
+  std::uint64_t samples_rejected = 0;
+  std::string last_rejection;  // cut to kIdCapacity characters in the message
+  double latency_p50_s = 0.0;
+  double latency_p90_s = 0.0;
+  double latency_p99_s = 0.0;
+  double latency_max_s = 0.0;
+  friend bool operator==(const ServerStatus&, const ServerStatus&) = default;
+};
+msg::ServerStatus ToStatusMessage(const ServerStatus& status);
+ServerStatus StatusFromMessage(const msg::ServerStatus& message);
+
+}  // namespace canyon::dds

@@ -1,0 +1,133 @@
+#include "canyon/dds/qos.h"
+
+#include <cassert>
+#include <sstream>
+
+namespace canyon::dds {
+namespace {
+
+namespace fdds = ::eprosima::fastdds::dds;
+using ::eprosima::fastrtps::Duration_t;
+
+std::string Num(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// What a writer and a reader of one topic share.
+struct TopicPolicy {
+  fdds::DurabilityQosPolicyKind durability = fdds::VOLATILE_DURABILITY_QOS;
+  int depth = 1;          // keep last, per instance
+  int max_instances = 1;  // per reader (and writer)
+};
+
+TopicPolicy PolicyOf(Topic topic, const QosOptions& o) {
+  switch (topic) {
+    case Topic::kRaw:
+      return {fdds::VOLATILE_DURABILITY_QOS, o.raw_history_depth, o.max_agents};
+    case Topic::kNav:
+      return {fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 16};
+    case Topic::kSolution:
+      // One instance per agent and method (six methods, convert.h kSolutionMethods).
+      return {fdds::VOLATILE_DURABILITY_QOS, o.solution_history_depth, o.max_agents * 6};
+    case Topic::kStatus:
+      return {fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 16};
+  }
+  return {};
+}
+
+// Fills the policies common to DataWriterQos and DataReaderQos.
+template <typename Qos>
+void Fill(Qos& q, const TopicPolicy& p, const QosOptions& o) {
+  q.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  q.durability().kind = p.durability;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = p.depth;
+  q.resource_limits().max_instances = p.max_instances;
+  q.resource_limits().max_samples_per_instance = p.depth;
+  q.resource_limits().max_samples = p.max_instances * p.depth;
+  // Bounded types are preallocated at their largest size (about 100 kB for a raw epoch,
+  // 700 kB for navigation data): allocate a few up front and grow on demand.
+  q.resource_limits().allocated_samples = p.depth;
+  q.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = Duration_t(o.liveliness_lease_s);
+  q.endpoint().history_memory_policy =
+      ::eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE;
+  // Only the transports of the participant (shared memory, loopback UDP) carry samples.
+  q.data_sharing().off();
+}
+
+}  // namespace
+
+std::string_view TopicName(Topic topic) {
+  switch (topic) {
+    case Topic::kRaw:
+      return "rt/canyon/raw";
+    case Topic::kNav:
+      return "rt/canyon/nav";
+    case Topic::kSolution:
+      return "rt/canyon/solution";
+    case Topic::kStatus:
+      return "rt/canyon/status";
+  }
+  return "";
+}
+
+std::string_view TypeName(Topic topic) {
+  switch (topic) {
+    case Topic::kRaw:
+      return "canyon::msg::dds_::RawEpoch_";
+    case Topic::kNav:
+      return "canyon::msg::dds_::NavData_";
+    case Topic::kSolution:
+      return "canyon::msg::dds_::Solution_";
+    case Topic::kStatus:
+      return "canyon::msg::dds_::ServerStatus_";
+  }
+  return "";
+}
+
+std::string QosOptions::Validate() const {
+  if (!(raw_history_depth >= 1 && raw_history_depth <= 1000)) {
+    return "QosOptions::raw_history_depth = " + std::to_string(raw_history_depth) +
+           ", must be in [1, 1000]";
+  }
+  if (!(solution_history_depth >= 1 && solution_history_depth <= 1000)) {
+    return "QosOptions::solution_history_depth = " + std::to_string(solution_history_depth) +
+           ", must be in [1, 1000]";
+  }
+  if (!(max_agents >= 1 && max_agents <= 10000)) {
+    return "QosOptions::max_agents = " + std::to_string(max_agents) + ", must be in [1, 10000]";
+  }
+  if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 3600.0)) {
+    return "QosOptions::liveliness_lease_s = " + Num(liveliness_lease_s) + ", must be in (0, 3600]";
+  }
+  if (!(liveliness_announcement_s > 0.0 && liveliness_announcement_s < liveliness_lease_s)) {
+    return "QosOptions::liveliness_announcement_s = " + Num(liveliness_announcement_s) +
+           ", must be in (0, liveliness_lease_s)";
+  }
+  if (!(heartbeat_period_s > 0.0 && heartbeat_period_s <= 60.0)) {
+    return "QosOptions::heartbeat_period_s = " + Num(heartbeat_period_s) + ", must be in (0, 60]";
+  }
+  return "";
+}
+
+fdds::DataWriterQos WriterQos(Topic topic, const QosOptions& options) {
+  assert(options.Validate().empty());
+  fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
+  Fill(q, PolicyOf(topic, options), options);
+  q.liveliness().announcement_period = Duration_t(options.liveliness_announcement_s);
+  // Reliable repair: a lost fragment is asked for within one heartbeat period.
+  q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(options.heartbeat_period_s);
+  return q;
+}
+
+fdds::DataReaderQos ReaderQos(Topic topic, const QosOptions& options) {
+  assert(options.Validate().empty());
+  fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
+  Fill(q, PolicyOf(topic, options), options);
+  return q;
+}
+
+}  // namespace canyon::dds
