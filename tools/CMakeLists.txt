@@ -22,7 +22,8 @@ add_executable(canyon-city src/city_main.cc src/model_command.cc src/skymask_com
                            src/errormap_command.cc src/errormap_files.cc
                            src/plot_command.cc src/solution_errors.cc
                            src/run_command.cc src/run_errormap.cc src/run_report.cc
-                           src/run_figures.cc)
+                           src/run_figures.cc
+                           src/agent_command.cc src/server_command.cc src/live_command.cc)
 # The demo's scenario, compiled in so that `canyon demo` needs no file of the checkout.
 set(five_receivers_yaml ${PROJECT_SOURCE_DIR}/scenarios/files/five-receivers.yaml)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${five_receivers_yaml})
@@ -32,7 +33,8 @@ target_include_directories(canyon-city PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_compile_definitions(canyon-city PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(canyon-city PRIVATE canyon_tool_support canyon::gnss canyon::citymodels
                                           canyon::raytrace canyon::sim canyon::scenarios
-                                          canyon::aiding canyon::collab canyon::plot)
+                                          canyon::aiding canyon::collab canyon::plot
+                                          canyon::dds canyon::agent canyon::server)
 # `canyon run` marks the receivers on a copy of the error map's PNG (the aiding writer has no
 # hook for markers): OpenCV, already loaded by canyon::aiding and canyon::plot.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)

@@ -22,6 +22,9 @@ int main(int argc, char** argv) {
   canyon::tools::RegisterErrormap(app, registry);
   canyon::tools::RegisterPlot(app, registry);
   canyon::tools::RegisterRun(app, registry);
+  canyon::tools::RegisterAgent(app, registry);
+  canyon::tools::RegisterServer(app, registry);
+  canyon::tools::RegisterLive(app, registry);
   canyon::tools::RegisterSolve(app, registry, canyon::tools::CityAidedSolveHooks());
   try {
     app.parse(argc, argv);

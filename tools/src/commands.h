@@ -35,5 +35,8 @@ void RegisterSimulate(CLI::App& app, CommandRegistry& registry);   // runs in ca
 void RegisterErrormap(CLI::App& app, CommandRegistry& registry);   // runs in canyon-city
 void RegisterPlot(CLI::App& app, CommandRegistry& registry);       // plot errors; canyon-city
 void RegisterRun(CLI::App& app, CommandRegistry& registry);        // runs in canyon-city
+void RegisterAgent(CLI::App& app, CommandRegistry& registry);      // runs in canyon-city
+void RegisterServer(CLI::App& app, CommandRegistry& registry);     // runs in canyon-city
+void RegisterLive(CLI::App& app, CommandRegistry& registry);       // runs in canyon-city
 
 }  // namespace canyon::tools

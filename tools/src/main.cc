@@ -19,7 +19,8 @@ namespace canyon::tools {
 
 bool IsCityCommand(std::string_view name) {
   return name == "model" || name == "skymask" || name == "simulate" || name == "demo" ||
-         name == "errormap" || name == "plot" || name == "run";
+         name == "errormap" || name == "plot" || name == "run" || name == "agent" ||
+         name == "server" || name == "live";
 }
 
 bool IsCityInvocation(int argc, char** argv) {
@@ -75,6 +76,14 @@ int main(int argc, char** argv) {
   app.add_subcommand("run",
                      "Run a scenario end to end: simulate or read its receivers, error map, every "
                      "positioning method incl. collaborative, results.csv, report.md, figures");
+  app.add_subcommand("agent",
+                     "A vehicle agent on DDS: publish one receiver's raw epochs (simulated or "
+                     "replayed from RINEX), write the solutions the server sends back");
+  app.add_subcommand("server",
+                     "The collaborative-positioning server on DDS: group the agents' epochs, "
+                     "classify and correct them, publish solutions and status");
+  app.add_subcommand("live",
+                     "A scenario live: one server and one agent process per receiver on loopback");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
