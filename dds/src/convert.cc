@@ -23,18 +23,6 @@ std::string LengthError(std::string_view field, std::size_t length, std::size_t 
          std::to_string(capacity) + " fit a message";
 }
 
-// The index of the S code that carries the C/N0 of `code`: same band and attribute, else the
-// first of the same band (the rule of gnss::ExtractCodeMeasurements), or -1.
-int Cn0Index(const std::vector<gnss::ObsCode>& list, const gnss::ObsCode& code) {
-  int same_band = -1;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (list[i].type != 'S' || list[i].band != code.band) continue;
-    if (list[i].attribute == code.attribute) return static_cast<int>(i);
-    if (same_band < 0) same_band = static_cast<int>(i);
-  }
-  return same_band;
-}
-
 // A value of a satellite's observation row, or nullptr when the column is absent or empty.
 const gnss::ObsValue* ValueAt(const gnss::SatObservation& so, int index) {
   if (index < 0 || index >= static_cast<int>(so.values.size())) return nullptr;
@@ -278,7 +266,7 @@ Result<msg::RawEpoch> ToRawEpochMessage(const RawEpochHeader& header,
            static_cast<int>(i),
            obs_header.IndexOf(c, gnss::ObsCode{'L', code.band, code.attribute}),
            obs_header.IndexOf(c, gnss::ObsCode{'D', code.band, code.attribute}),
-           cn0_in_dbhz ? Cn0Index(list, code) : -1});
+           cn0_in_dbhz ? gnss::Cn0CodeIndex(list, code) : -1});
     }
   }
   std::map<gnss::SatId, int> glonass_k(obs_header.glonass_slots.begin(),

@@ -9,17 +9,6 @@ std::vector<ObsCode> Codes(std::initializer_list<const char*> names) {
   return out;
 }
 
-// Index of the S code that carries the C/N0 of `code`, or -1.
-int Cn0Index(const std::vector<ObsCode>& list, const ObsCode& code) {
-  int same_band = -1;
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    if (list[i].type != 'S' || list[i].band != code.band) continue;
-    if (list[i].attribute == code.attribute) return static_cast<int>(i);
-    if (same_band < 0) same_band = static_cast<int>(i);
-  }
-  return same_band;
-}
-
 }  // namespace
 
 SignalPreferences SignalPreferences::SingleFrequencyDefaults() {
@@ -51,7 +40,7 @@ std::vector<CodeMeasurement> ExtractCodeMeasurements(const ObsHeader& header,
     const auto& list = header.codes[Index(c)];
     for (const ObsCode& code : preferences.pseudorange_codes[Index(c)]) {
       const int i = header.IndexOf(c, code);
-      if (i >= 0) columns[Index(c)].push_back({code, i, cn0_in_dbhz ? Cn0Index(list, code) : -1});
+      if (i >= 0) columns[Index(c)].push_back({code, i, cn0_in_dbhz ? Cn0CodeIndex(list, code) : -1});
     }
   }
 
@@ -76,6 +65,16 @@ std::vector<CodeMeasurement> ExtractCodeMeasurements(const ObsHeader& header,
     }
   }
   return out;
+}
+
+int Cn0CodeIndex(const std::vector<ObsCode>& list, const ObsCode& code) {
+  int same_band = -1;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (list[i].type != 'S' || list[i].band != code.band) continue;
+    if (list[i].attribute == code.attribute) return static_cast<int>(i);
+    if (same_band < 0) same_band = static_cast<int>(i);
+  }
+  return same_band;
 }
 
 }  // namespace canyon::gnss

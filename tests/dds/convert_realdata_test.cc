@@ -18,24 +18,15 @@
 #include "canyon/gnss/spp.h"
 #include "canyon/msg/NavDataPubSubTypes.h"
 #include "canyon/msg/RawEpochPubSubTypes.h"
+#include "dds_test_support.h"
 #include "shared_datasets.h"
 #include "test_paths.h"
 
 namespace canyon::dds {
 namespace {
 
+using ::canyon::dds::testing::ThroughCdr;
 using ::canyon::testing::SharedDataPath;
-
-template <typename PubSub, typename Msg>
-Msg ThroughCdr(const Msg& in) {
-  PubSub type;
-  ::eprosima::fastrtps::rtps::SerializedPayload_t payload(
-      type.getSerializedSizeProvider(const_cast<Msg*>(&in))());
-  EXPECT_TRUE(type.serialize(const_cast<Msg*>(&in), &payload));
-  Msg out;
-  EXPECT_TRUE(type.deserialize(&payload, &out));
-  return out;
-}
 
 TEST(DdsConvertRealData, HongKongF9pEpochsAndNavigationDataThroughMessages) {
   CANYON_REQUIRE_SHARED_DATA(::canyon::testing::kHkTstObs);

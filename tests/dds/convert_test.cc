@@ -25,19 +25,8 @@
 namespace canyon::dds {
 namespace {
 
+using ::canyon::dds::testing::ThroughCdr;
 using ::canyon::testing::TestDataPath;
-
-// What a sample becomes after the writer's serialization and the reader's deserialization.
-template <typename PubSub, typename Msg>
-Msg ThroughCdr(const Msg& in) {
-  PubSub type;
-  ::eprosima::fastrtps::rtps::SerializedPayload_t payload(
-      type.getSerializedSizeProvider(const_cast<Msg*>(&in))());
-  EXPECT_TRUE(type.serialize(const_cast<Msg*>(&in), &payload));
-  Msg out;
-  EXPECT_TRUE(type.deserialize(&payload, &out));
-  return out;
-}
 
 void ExpectSame(const gnss::CodeMeasurement& a, const gnss::CodeMeasurement& b, std::size_t i) {
   SCOPED_TRACE("measurement " + std::to_string(i) + " (" + a.sat.ToString() + ")");

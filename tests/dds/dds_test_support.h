@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <string>
 
+#include <fastdds/rtps/common/SerializedPayload.h>
 #include <gtest/gtest.h>
 
 #include "canyon/dds/convert.h"
@@ -16,6 +17,19 @@
 #include "canyon/gnss/time.h"
 
 namespace canyon::dds::testing {
+
+// What a sample becomes after the writer's serialization and the reader's deserialization
+// (PubSub: the generated msg::<Type>PubSubType).
+template <typename PubSub, typename Msg>
+Msg ThroughCdr(const Msg& in) {
+  PubSub type;
+  ::eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      type.getSerializedSizeProvider(const_cast<Msg*>(&in))());
+  EXPECT_TRUE(type.serialize(const_cast<Msg*>(&in), &payload));
+  Msg out;
+  EXPECT_TRUE(type.deserialize(&payload, &out));
+  return out;
+}
 
 // A DDS domain id in [100, 200] that no other test process of this host holds: tried from
 // 100 + pid % 101 on, each held by an flock on /tmp/canyon-dds-test-domain-<id>.lock for the

@@ -33,6 +33,10 @@ struct SignalPreferences {
 // One measurement per satellite of the epoch: the first preferred code with a value. The C/N0
 // is the S value of the same band and attribute (else of the same band) when the header's
 // signal strength unit is dB-Hz or unstated.
+// The index in `list` (one constellation's codes of an ObsHeader) of the S code that carries
+// the C/N0 of `code`: same band and attribute, else the first of the same band; -1 if none.
+int Cn0CodeIndex(const std::vector<ObsCode>& list, const ObsCode& code);
+
 std::vector<CodeMeasurement> ExtractCodeMeasurements(const ObsHeader& header,
                                                      const ObsEpoch& epoch,
                                                      const SignalPreferences& preferences);
