@@ -168,6 +168,10 @@ std::string CollabOptions::Validate() const {
     return "CollabOptions::helper_agreement_m = " + Fixed(helper_agreement_m, 3) +
            ", must be > 0";
   }
+  if (helper_repair_max_exclusions < 0 || helper_repair_max_exclusions > 2) {
+    return "CollabOptions::helper_repair_max_exclusions = " +
+           std::to_string(helper_repair_max_exclusions) + ", must be in [0, 2]";
+  }
   if (!(helper_max_height_error_m > 0)) {
     return "CollabOptions::helper_max_height_error_m = " + Fixed(helper_max_height_error_m, 3) +
            ", must be > 0";
@@ -201,9 +205,69 @@ CollaborativeSolver::CollaborativeSolver(const raytrace::Scene& scene,
         return g;
       }()),
       ls_(options.ls),
+      helper_wls_([&] {
+        gnss::SppOptions o = options.aided.spp;
+        o.method = gnss::SppMethod::kWls;
+        return o;
+      }()),
       dd_(options.dd) {
   assert(options_.Validate().empty());
   options_.aided.method = aiding::AidedMethod::kSdmNeWls;
+}
+
+bool CollaborativeSolver::OnTheGround(const gnss::SppSolution& fix) const {
+  const aiding::ShadowMatcher& m = aided_.matcher();
+  const double up_m = m.frame().EnuFromEcef(fix.rx_pos_ecef).z();
+  return std::abs(up_m - m.CandidateUp(up_m)) <= options_.helper_max_height_error_m;
+}
+
+std::optional<gnss::SppSolution> CollaborativeSolver::HelperFix(const ReceiverEpochInput& in,
+                                                                const gnss::SppSolution& fix,
+                                                                const gnss::NavData& nav,
+                                                                int& exclusions) const {
+  exclusions = static_cast<int>(fix.excluded.size());
+  if (!gnss::HasPosition(fix.status)) return std::nullopt;
+  if (OnTheGround(fix)) return fix;
+  // The measurements the fix used or excluded; subsets of one, then two of them left out.
+  std::vector<std::size_t> offered;
+  for (std::size_t i = 0; i < in.measurements.size(); ++i) {
+    const gnss::SatId& sat = in.measurements[i].sat;
+    const bool in_fix = std::find(fix.used.begin(), fix.used.end(), sat) != fix.used.end() ||
+                        std::find(fix.excluded.begin(), fix.excluded.end(), sat) !=
+                            fix.excluded.end();
+    if (in_fix) offered.push_back(i);
+  }
+  std::vector<gnss::CodeMeasurement> subset;
+  const auto solve_without = [&](std::initializer_list<std::size_t> out_idx) {
+    subset.clear();
+    for (std::size_t i = 0; i < in.measurements.size(); ++i) {
+      if (std::find(out_idx.begin(), out_idx.end(), i) == out_idx.end()) {
+        subset.push_back(in.measurements[i]);
+      }
+    }
+    return helper_wls_.Solve(in.rx_time, subset, nav, fix.rx_pos_ecef);
+  };
+  std::optional<gnss::SppSolution> best;
+  const auto consider = [&](gnss::SppSolution s) {
+    if (s.status != gnss::SppStatus::kConverged || s.redundancy < 1 ||
+        s.chi2_statistic > s.chi2_threshold || !OnTheGround(s)) {
+      return;
+    }
+    if (!best || s.chi2_statistic < best->chi2_statistic) best = std::move(s);
+  };
+  for (int size = 1; size <= options_.helper_repair_max_exclusions && !best; ++size) {
+    exclusions = size;
+    for (std::size_t a = 0; a < offered.size(); ++a) {
+      if (size == 1) {
+        consider(solve_without({offered[a]}));
+        continue;
+      }
+      for (std::size_t b = a + 1; b < offered.size(); ++b) {
+        consider(solve_without({offered[a], offered[b]}));
+      }
+    }
+  }
+  return best;
 }
 
 std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
@@ -252,21 +316,20 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
     }
   }
 
-  // CP-3DMA: the bad (and optionally medium) receivers from the good (optionally medium) ones.
-  // A helper's fix must be near the city's ground: the FDE of a receiver with two faulty
-  // satellites can exclude two good ones instead, and the fix that follows the faults passes
-  // its own test but lies a hundred metres above or below the street.
-  const auto on_the_ground = [&](const ReceiverEpochResult& r) {
-    const aiding::ShadowMatcher& m = aided_.matcher();
-    const double up_m = m.frame().EnuFromEcef(r.aided.initial.rx_pos_ecef).z();
-    return std::abs(up_m - m.CandidateUp(up_m)) <= options_.helper_max_height_error_m;
-  };
-  const auto helps = [&](const ReceiverEpochResult& r) {
+  // CP-3DMA: the bad (and optionally medium) receivers from the good (optionally medium) ones,
+  // each helping from a fix on the city's ground (CollabOptions::helper_max_height_error_m).
+  const auto may_help = [&](const ReceiverEpochResult& r) {
     return r.sdm_pos_ecef && std::isfinite(r.predicted_error_m) &&
            (r.predicted_class == aiding::ErrorClass::kGood ||
-            (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium)) &&
-           on_the_ground(r);
+            (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium));
   };
+  for (std::size_t i = 0; i < n; ++i) {
+    if (may_help(out[i])) {
+      out[i].helper_fix =
+          HelperFix(receivers[i], out[i].aided.initial, nav, out[i].helper_fix_exclusions);
+    }
+  }
+  const auto helps = [&](const ReceiverEpochResult& r) { return r.helper_fix.has_value(); };
   const auto helped = [&](const ReceiverEpochResult& r) {
     return r.predicted_class == aiding::ErrorClass::kBad ||
            (options_.medium_helped && r.predicted_class == aiding::ErrorClass::kMedium);
@@ -294,7 +357,7 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       // The fix, at the city's ground height (the SDM position's): a helper's height is the
       // worst of its coordinates, and it enters every single difference.
       const aiding::ShadowMatcher& m = aided_.matcher();
-      Eigen::Vector3d enu = m.frame().EnuFromEcef(out[h].aided.initial.rx_pos_ecef);
+      Eigen::Vector3d enu = m.frame().EnuFromEcef(out[h].helper_fix->rx_pos_ecef);
       enu.z() = m.CandidateUp(enu.z());
       return m.frame().EcefFromEnu(enu);
     };
@@ -302,9 +365,10 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       // The helpers' single differences and the city together (dd_shadow_matching.h).
       std::vector<DdMatchReceiver> helpers;
       for (const std::size_t h : candidates) {
-        helpers.push_back({receivers[h].rx_time, receivers[h].measurements, kept_3dma[h],
+        const gnss::SppSolution& fix = *out[h].helper_fix;
+        helpers.push_back({receivers[h].rx_time, receivers[h].measurements, UsedSatellites(fix),
                            helper_pos_ecef(h),
-                           static_cast<int>(out[h].aided.initial.excluded.size()),
+                           out[h].helper_fix_exclusions,
                            out[h].predicted_error_m});
         HelperContribution c;
         c.helper_id = receivers[h].id;
@@ -347,7 +411,8 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
     std::vector<double> helper_error_m;
     for (const std::size_t h : candidates) {
       HelperContribution c = Baseline(dd_, receivers[b], kept_3dma[b], rover_apriori_ecef,
-                                      receivers[h], kept_3dma[h], helper_pos_ecef(h), nav);
+                                      receivers[h], UsedSatellites(*out[h].helper_fix),
+                                      helper_pos_ecef(h), nav);
       c.used = c.dd_status == gnss::DdStatus::kConverged;
       const double e_m = std::max(out[h].predicted_error_m, options_.min_helper_error_m);
       c.weight = c.used ? 1.0 / (e_m * e_m) : 0.0;

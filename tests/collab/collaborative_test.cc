@@ -254,12 +254,14 @@ TEST(Collaborative, HelpersAreCheckedAgainstEachOther) {
 // it helps end where they would be had those two measurements never been made (within 2 m).
 //
 // Three runs of the same 121 epochs: clean; "removed", RX1 without the two satellites; and
-// "biased". The bias is caught by one of three checks, in every epoch: RX1's own FDE (layer
-// one), the check of the helpers against each other (dd_shadow_matching.h), or the height of
-// RX1's fix, a hundred metres off the ground when its FDE excluded two good satellites
-// instead. The corrections of the biased run are compared with the removed run's where the
-// same helpers were used; the other epochs (RX1 dropped), and the distance to the clean run,
-// are printed: losing information moves a deep-canyon receiver by more than the bias does.
+// "biased". The bias is caught in every epoch: by RX1's own FDE (layer one), or, when that
+// FDE excluded two good satellites and its fix is a hundred metres off the ground, by the
+// repair of the helper's fix (the WLS without the satellites whose exclusion puts it back on
+// the ground, CollabOptions::helper_repair_max_exclusions), or by the check of the helpers
+// against each other (dd_shadow_matching.h). The corrections of the biased run are compared
+// with the removed run's where the same helpers were used; the other epochs (RX1 dropped),
+// and the distance to the clean run, are printed: losing information moves a deep-canyon
+// receiver by more than the bias does.
 // The medium receivers are corrected too here, so that several receivers take help.
 TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   const FiveReceivers& f = Shared();
@@ -308,7 +310,8 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   const auto horizontal_m = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     return gnss::LocalEnuFrame(gnss::GeodeticFromEcef(a)).EnuFromEcef(b).head<2>().norm();
   };
-  int rx1_used = 0, caught_by_fde = 0, caught_by_helpers = 0, rx1_dropped = 0;
+  int rx1_used = 0, caught_by_fde = 0, caught_by_repair = 0, caught_by_helpers = 0;
+  int rx1_dropped = 0;
   int fde_caught_epochs = 0;  // RX1's own FDE excluded both faulty satellites
   for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
     const std::vector<gnss::SatId>& ex = biased.epochs[k][0].aided.initial.excluded;
@@ -319,8 +322,11 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   std::vector<double> same_helpers_m, rx1_dropped_m, to_clean_m;
   for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
     const ReceiverEpochResult& rx1 = biased.epochs[k][0];
-    const std::set<gnss::SatId> rx1_used_sats(rx1.aided.solution.used.begin(),
-                                              rx1.aided.solution.used.end());
+    std::set<gnss::SatId> rx1_used_sats;  // in the fix it helps from
+    if (rx1.helper_fix) rx1_used_sats.insert(rx1.helper_fix->used.begin(), rx1.helper_fix->used.end());
+    const bool repaired = rx1.helper_fix && rx1.helper_fix->excluded.empty() &&
+                          !rx1.aided.initial.excluded.empty() &&
+                          rx1.helper_fix->rx_pos_ecef != rx1.aided.initial.rx_pos_ecef;
     for (std::size_t i = 1; i < biased.epochs[k].size(); ++i) {
       const ReceiverEpochResult& b = biased.epochs[k][i];
       if (b.cp_3dma.status != CollabStatus::kCorrected) continue;
@@ -338,7 +344,8 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
               std::find(h.dd_excluded.begin(), h.dd_excluded.end(), sat) != h.dd_excluded.end();
           EXPECT_TRUE(!rx1_used_sats.count(sat) || by_helpers)
               << "epoch " << k << " " << b.id << ": " << sat.ToString() << " of RX1 entered";
-          caught_by_fde += !rx1_used_sats.count(sat);
+          caught_by_fde += !rx1_used_sats.count(sat) && !repaired;
+          caught_by_repair += !rx1_used_sats.count(sat) && repaired;
           caught_by_helpers += rx1_used_sats.count(sat) && by_helpers;
         }
       }
@@ -364,17 +371,18 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   };
   std::printf("biased helper RX1 (+50 m on two satellites): its FDE excluded both in %d of "
               "%zu epochs; corrections of the others:\n"
-              "  RX1 used %d times: faulty satellites excluded by its own FDE %d, by the check "
-              "between helpers %d; RX1 not a helper where it was one without the bias %d times\n"
+              "  RX1 used %d times: faulty satellites excluded by its own FDE %d, by the repair "
+              "of its fix %d, by the check between helpers %d; RX1 not a helper where it was one "
+              "without the bias %d times\n"
               "  against the run without the two measurements, same helpers: %s\n"
               "  against the run without the two measurements, RX1 dropped: %s\n"
               "  against the clean run: %s\n",
-              fde_caught_epochs, biased.epochs.size(), rx1_used, caught_by_fde, caught_by_helpers, rx1_dropped,
+              fde_caught_epochs, biased.epochs.size(), rx1_used, caught_by_fde, caught_by_repair, caught_by_helpers, rx1_dropped,
               describe(same_helpers_m).c_str(), describe(rx1_dropped_m).c_str(),
               describe(to_clean_m).c_str());
   ASSERT_GT(rx1_used, 100);
   ASSERT_GT(same_helpers_m.size(), 100u);
-  EXPECT_GT(caught_by_helpers + rx1_dropped, 0);  // the FDE alone does not catch every one
+  EXPECT_GT(caught_by_repair, 0);  // the FDE alone does not catch every one
   EXPECT_LT(*std::max_element(same_helpers_m.begin(), same_helpers_m.end()), 2.0);
 }
 

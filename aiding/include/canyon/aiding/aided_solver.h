@@ -77,6 +77,7 @@ class AidedSolver {
 
   const AidedOptions& options() const { return options_; }
   ShadowMatcher& matcher() { return matcher_; }
+  const ShadowMatcher& matcher() const { return matcher_; }
   // Sets EpochSatellitesOptions::trackable (any order; sorted here).
   void SetTrackableSatellites(std::vector<gnss::SatId> satellites);
 

@@ -101,9 +101,13 @@ struct CollabOptions {
   // apart and its position is the weaker one (RX1 of five-receivers.yaml, 120 s: SDM 7.57 m,
   // WLS-FDE 1.97 m); a helper is good because the map says its fix is.
   bool helper_at_sdm = false;
-  // A receiver helps only if its fix is within this of the candidates' height above the city's
-  // ground (aiding::ShadowMatcher::CandidateUp), in metres.
+  // A receiver helps from a fix within this of the candidates' height above the city's ground
+  // (aiding::ShadowMatcher::CandidateUp), in metres: its WLS-FDE fix, or, when that is off the
+  // ground (its FDE excluded good satellites and followed faulty ones), the WLS fix without the
+  // fewest satellites (1 .. helper_repair_max_exclusions, 0: no repair) that passes the global
+  // chi-square test on the ground, the smallest statistic first.
   double helper_max_height_error_m = 30.0;
+  int helper_repair_max_exclusions = 2;
   DdMatchOptions dd_match;
 
   // The class is the map's at the SDM position (the paper), or the worse of the map's at the
@@ -159,6 +163,11 @@ struct ReceiverEpochResult {
   double predicted_error_m = 0.0;  // NaN unless predicted has a fix
   CollabSolution cp_dd2cc;
   CollabSolution cp_3dma;
+  // The fix it helps CP-3DMA from (CollabOptions::helper_max_height_error_m): computed for the
+  // receivers whose class lets them help; nullopt when none is on the ground. Its position and
+  // used satellites are the helper's in the single differences.
+  std::optional<gnss::SppSolution> helper_fix;
+  int helper_fix_exclusions = 0;  // satellites its FDE or the repair left out
 };
 
 class CollaborativeSolver {
@@ -180,12 +189,20 @@ class CollaborativeSolver {
   const CollabOptions& options() const { return options_; }
 
  private:
+  bool OnTheGround(const gnss::SppSolution& fix) const;
+  // ReceiverEpochResult::helper_fix of a receiver whose WLS-FDE fix is `fix`.
+  std::optional<gnss::SppSolution> HelperFix(const ReceiverEpochInput& in,
+                                             const gnss::SppSolution& fix,
+                                             const gnss::NavData& nav,
+                                             int& exclusions) const;
+
   const raytrace::Scene& scene_;
   const aiding::ErrorMap& map_;
   CollabOptions options_;
   aiding::AidedSolver aided_;
   aiding::CandidateGrid dd_grid_;  // dd_shadow_matching's lattice (its own radius and cache)
   gnss::SppSolver ls_;
+  gnss::SppSolver helper_wls_;  // the repair of a helper's fix (aided.spp as plain WLS)
   gnss::DoubleDifferenceSolver dd_;
   std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
 };
