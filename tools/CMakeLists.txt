@@ -22,7 +22,7 @@ add_executable(canyon-city src/city_main.cc src/model_command.cc src/skymask_com
                            src/errormap_command.cc src/errormap_files.cc
                            src/plot_command.cc src/solution_errors.cc
                            src/run_command.cc src/run_errormap.cc src/run_report.cc
-                           src/run_figures.cc
+                           src/run_figures.cc src/collab_setup.cc
                            src/agent_command.cc src/server_command.cc src/live_command.cc)
 # The demo's scenario, compiled in so that `canyon demo` needs no file of the checkout.
 set(five_receivers_yaml ${PROJECT_SOURCE_DIR}/scenarios/files/five-receivers.yaml)

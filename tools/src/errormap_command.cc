@@ -42,10 +42,6 @@ namespace fs = std::filesystem;
 using gnss::kDegToRad;
 using gnss::kRadToDeg;
 
-constexpr const char* kLookupRule =
-    "bilinear in error_m between the four surrounding grid points when all four have a fix, "
-    "else the nearest grid point (the cell containing the position)";
-
 struct ErrormapArgs {
   std::string model;           // a city model file, or gen:PRESET[:SEED[:SIZE_M]]
   std::vector<double> origin;  // LAT LON H
@@ -82,136 +78,6 @@ struct MergeArgs {
   std::string out_dir;
   bool quiet = false;
 };
-
-// How to rebuild the city (kept in the metadata, so that `merge` can draw its buildings).
-struct CitySource {
-  enum class Kind { kNone, kFile, kGenerated };
-  Kind kind = Kind::kNone;
-  std::string path;
-  std::string up = "z";
-  std::string preset;
-  std::uint64_t seed = 1;
-  std::optional<double> size_m;
-};
-
-// ---------------------------------------------------------------------------------------------
-// JSON output (the metadata); numbers in the shortest form that reads back to the same double.
-
-std::string JsonNumber(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[40];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-std::string JsonNumber(std::int64_t v) { return std::to_string(v); }
-std::string JsonString(std::string_view s) {
-  std::string out = "\"";
-  for (const char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-std::string JsonBool(bool b) { return b ? "true" : "false"; }
-// An angle for people to read (rounded to 1e-9 deg, so 15 deg in radians prints as 15).
-std::string JsonDegrees(double rad) { return JsonNumber(std::round(rad * kRadToDeg * 1e9) / 1e9); }
-
-// A JSON object built member by member, written on one line ({"a": 1, "b": 2}).
-class JsonObject {
- public:
-  JsonObject& Add(std::string_view key, std::string value) {
-    members_.emplace_back(std::string(key), std::move(value));
-    return *this;
-  }
-  std::string Inline() const {
-    std::string s = "{";
-    for (std::size_t i = 0; i < members_.size(); ++i) {
-      s += (i ? ", " : "") + JsonString(members_[i].first) + ": " + members_[i].second;
-    }
-    return s + "}";
-  }
-  // One member per line (the top level of the metadata file).
-  std::string Block() const {
-    std::string s = "{\n";
-    for (std::size_t i = 0; i < members_.size(); ++i) {
-      s += "  " + JsonString(members_[i].first) + ": " + members_[i].second +
-           (i + 1 < members_.size() ? ",\n" : "\n");
-    }
-    return s + "}\n";
-  }
-
- private:
-  std::vector<std::pair<std::string, std::string>> members_;
-};
-
-std::string SystemLetters(const std::array<bool, gnss::kNumConstellations>& systems) {
-  std::string s;
-  for (std::size_t i = 0; i < systems.size(); ++i) {
-    if (systems[i]) s += gnss::ToRinexLetter(static_cast<gnss::Constellation>(i));
-  }
-  return s;
-}
-
-std::string CityJson(const CitySource& c) {
-  JsonObject o;
-  switch (c.kind) {
-    case CitySource::Kind::kNone:
-      o.Add("source", JsonString("none"));
-      break;
-    case CitySource::Kind::kFile:
-      o.Add("source", JsonString("file"))
-          .Add("path", JsonString(c.path))
-          .Add("up", JsonString(c.up));
-      break;
-    case CitySource::Kind::kGenerated:
-      o.Add("source", JsonString("generated"))
-          .Add("preset", JsonString(c.preset))
-          .Add("seed", JsonNumber(static_cast<std::int64_t>(c.seed)))
-          .Add("size_m", c.size_m ? JsonNumber(*c.size_m) : "null");
-      break;
-  }
-  return o.Inline();
-}
-
-std::string SummaryJson(const aiding::ErrorMap& map) {
-  std::size_t inside = 0, no_fix = 0, fixed = 0;
-  std::array<std::size_t, 3> by_class{};
-  for (const aiding::ErrorMapPoint& p : map.points) {
-    if (p.state == aiding::PointState::kInsideBuilding) ++inside;
-    if (p.state == aiding::PointState::kNoFix) ++no_fix;
-    if (p.state == aiding::PointState::kFix) {
-      ++fixed;
-      ++by_class[static_cast<std::size_t>(p.error_class)];
-    }
-  }
-  const auto n = [](std::size_t v) { return JsonNumber(static_cast<std::int64_t>(v)); };
-  return JsonObject()
-      .Add("points", n(map.points.size()))
-      .Add("inside", n(inside))
-      .Add("fix", n(fixed))
-      .Add("no_fix", n(no_fix))
-      .Add("good", n(by_class[0]))
-      .Add("medium", n(by_class[1]))
-      .Add("bad", n(by_class[2]))
-      .Inline();
-}
-
-std::string TileJson(const aiding::ErrorMap& map) {
-  return JsonObject()
-      .Add("index", JsonNumber(static_cast<std::int64_t>(map.tile.index)))
-      .Add("count", JsonNumber(static_cast<std::int64_t>(map.tile.count)))
-      .Add("row_begin", JsonNumber(static_cast<std::int64_t>(map.row_begin)))
-      .Add("row_end", JsonNumber(static_cast<std::int64_t>(map.row_end)))
-      .Inline();
-}
 
 // ---------------------------------------------------------------------------------------------
 // Inputs.
@@ -370,16 +236,9 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
     in.facets = std::move(p.facets);
     in.edges = std::move(p.edges);
     in.nav = std::move(p.nav);
-    if (s.city.source == scenarios::CitySpec::Source::kFile) {
-      in.city.kind = CitySource::Kind::kFile;
-      in.city.path = s.city.path;
-      in.city.up = s.city.up_axis;
-    } else if (s.city.source == scenarios::CitySpec::Source::kGenerated) {
-      in.city.kind = CitySource::Kind::kGenerated;
-      in.city.preset = s.city.preset;
-      in.city.seed = s.city.seed;
-      in.city.size_m = s.city.size_m;
-    }
+    const ErrorMapSources sources = ScenarioMapSources(s);
+    in.city = sources.city;
+    in.nav_json = sources.nav_json;
     // The grid's frame: the city's, else --origin, else the scenario's origin or its first
     // receiver's point (at 0 m).
     if (in.mesh && origin) {
@@ -409,15 +268,6 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
     in.models = m;
     in.elevation_mask_rad = s.models.elevation_mask_rad;
     in.seed = s.seed;
-    if (s.ephemeris.source == scenarios::EphemerisSpec::Source::kSynthesized) {
-      in.nav_json = JsonString("synthesized by the scenario (seed " + std::to_string(s.seed) + ")");
-    } else {
-      std::string list = "[";
-      for (std::size_t i = 0; i < s.ephemeris.files.size(); ++i) {
-        list += (i ? ", " : "") + JsonString(s.ephemeris.files[i]);
-      }
-      in.nav_json = list + "]";
-    }
   } else if (!a.model.empty()) {
     std::string usage;
     if (auto generated = ParseGeneratedModel(a.model, &usage)) {
@@ -745,74 +595,13 @@ int RunErrormap(const ErrormapArgs& a) {
 
   // The metadata.
   const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
-  JsonObject meta;
-  meta.Add("format", JsonString(kErrorMapMetadataFormat))
-      .Add("canyon_version", JsonString(CANYON_VERSION))
-      .Add("city", CityJson(in.city))
-      .Add("scenario", a.scenario_path.empty() ? "null" : JsonString(a.scenario_path))
-      .Add("origin",
-           JsonObject()
-               .Add("lat_deg", JsonNumber(o.origin.lat_rad * kRadToDeg))
-               .Add("lon_deg", JsonNumber(o.origin.lon_rad * kRadToDeg))
-               .Add("height_m", JsonNumber(o.origin.height_m))
-               .Add("lat_rad", JsonNumber(o.origin.lat_rad))
-               .Add("lon_rad", JsonNumber(o.origin.lon_rad))
-               .Inline())
-      .Add("time_gpst", JsonString(gnss::FormatCivil(gnss::CivilFromGpsTime(o.start), 3)))
-      .Add("window_s", JsonNumber(o.window_s))
-      .Add("step_s", JsonNumber(o.step_s))
-      .Add("epochs", JsonNumber(static_cast<std::int64_t>(epochs)))
-      .Add("area_enu_m",
-           JsonObject()
-               .Add("west", JsonNumber(o.grid.west_m))
-               .Add("south", JsonNumber(o.grid.south_m))
-               .Add("east", JsonNumber(o.grid.east_m))
-               .Add("north", JsonNumber(o.grid.north_m))
-               .Inline())
-      .Add("bbox_deg",
-           a.bbox_deg.empty() ? "null"
-                              : JsonObject()
-                                    .Add("west", JsonNumber(a.bbox_deg[0]))
-                                    .Add("south", JsonNumber(a.bbox_deg[1]))
-                                    .Add("east", JsonNumber(a.bbox_deg[2]))
-                                    .Add("north", JsonNumber(a.bbox_deg[3]))
-                                    .Inline())
-      .Add("spacing_m", JsonNumber(o.grid.spacing_m))
-      .Add("columns", JsonNumber(static_cast<std::int64_t>(o.grid.NumCols())))
-      .Add("rows", JsonNumber(static_cast<std::int64_t>(o.grid.NumRows())))
-      .Add("points",
-           JsonString("cell centres: (west + (col + 1/2) spacing, south + (row + 1/2) "
-                      "spacing), rows south to north"))
-      .Add("height_m", JsonNumber(o.height_m))
-      .Add("tile", TileJson(map))
-      .Add("thresholds_m",
-           JsonObject()
-               .Add("good_below", JsonNumber(o.thresholds.good_below_m))
-               .Add("bad_above", JsonNumber(o.thresholds.bad_above_m))
-               .Inline())
-      .Add("systems", JsonString(SystemLetters(o.systems)))
-      .Add("receiver_model", JsonString(o.receiver.name))
-      .Add("models",
-           JsonObject()
-               .Add("reflections", JsonBool(o.models.reflections))
-               .Add("double_reflections", JsonBool(o.models.double_reflections))
-               .Add("diffraction", JsonBool(o.models.diffraction))
-               .Add("multipath", JsonBool(o.models.multipath))
-               .Add("noise", JsonBool(o.models.noise))
-               .Add("atmosphere_residuals", JsonBool(o.models.atmosphere_residuals))
-               .Add("elevation_mask_deg", JsonDegrees(o.elevation_mask_rad))
-               .Inline())
-      .Add("expected_noise", JsonBool(o.expected_noise))
-      .Add("positioning",
-           JsonObject()
-               .Add("method", JsonString(gnss::ToString(o.spp.method)))
-               .Add("weighting", JsonString(gnss::ToString(o.spp.weighting.model)))
-               .Add("elevation_mask_deg", JsonDegrees(o.spp.elevation_mask_rad))
-               .Add("snr_mask_dbhz", JsonNumber(o.spp.snr_mask_dbhz))
-               .Inline())
-      .Add("nav", in.nav_json.empty() ? "null" : in.nav_json)
-      .Add("lookup", JsonString(kLookupRule))
-      .Add("summary", SummaryJson(map));
+  ErrorMapSources sources;
+  sources.city = in.city;
+  sources.scenario_path = a.scenario_path;
+  sources.bbox_deg = a.bbox_deg;
+  sources.nav_json = in.nav_json;
+  sources.canyon_version = CANYON_VERSION;
+  const JsonObject meta = ErrorMapMetadata(o, map, sources);
   const std::string title =
       "predicted " +
       std::string(o.spp.method == gnss::SppMethod::kLs ? "LS" : gnss::ToString(o.spp.method)) +

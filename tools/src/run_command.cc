@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <iterator>
 #include <map>
 #include <memory>
 #include <optional>
@@ -21,7 +22,9 @@
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/scenarios/runner.h"
+#include "collab_setup.h"
 #include "commands.h"
+#include "errormap_files.h"
 #include "report.h"
 #include "run_errormap.h"
 #include "run_figures.h"
@@ -184,69 +187,9 @@ std::string CityText(const scenarios::Scenario& s) {
   return "";
 }
 
-std::string MapText(const aiding::ErrorMap& map, std::size_t epochs, double step_s) {
-  char buf[400];
-  std::snprintf(buf,
-                sizeof buf,
-                "%d x %d points %g m apart over east %.0f..%.0f m, north %.0f..%.0f m of the "
-                "origin, at %.1f m height",
-                map.grid.NumCols(),
-                map.grid.NumRows(),
-                map.grid.spacing_m,
-                map.grid.west_m,
-                map.grid.east_m,
-                map.grid.south_m,
-                map.grid.north_m,
-                map.height_m);
-  std::string s = buf;
-  if (epochs > 0) {
-    std::snprintf(buf, sizeof buf, ", %zu epoch(s) every %g s", epochs, step_s);
-    s += buf;
-  }
-  return s;
-}
-
 int WriteFailed(std::string_view command, const std::string& what) {
   std::cerr << "error: " << what << ": cannot write\n" << command << ": outputs not written\n";
   return kExitCantCreate;
-}
-
-// The scene the 3D-aided methods trace in: the city's, or an empty one under an open sky (at
-// the given map's origin, else OpenSkyOrigin).
-struct SceneChoice {
-  std::unique_ptr<raytrace::Scene> empty;
-  const raytrace::Scene* scene = nullptr;
-  gnss::Geodetic origin;
-};
-
-// kExitOk, or the exit code after saying why (a given map of another origin than the city's).
-int ChooseScene(const scenarios::PreparedScenario& p,
-                const std::optional<aiding::ErrorMap>& given_map,
-                const std::string& map_dir,
-                const std::string& cmd,
-                SceneChoice& out) {
-  if (p.mesh) {
-    out.scene = p.scene.get();
-    out.origin = p.mesh->origin;
-    if (given_map) {
-      if (const std::string d = OriginMismatch(*given_map, out.origin); !d.empty()) {
-        std::cerr << "error: " << (fs::path(map_dir) / "errormap.json").string()
-                  << ": origin: the map's origin is not the city's: " << d << '\n'
-                  << cmd << ": 1 error in the map of " << map_dir << "; nothing run\n";
-        return kExitDataError;
-      }
-    }
-    return kExitOk;
-  }
-  out.origin = given_map ? given_map->origin : OpenSkyOrigin(p);
-  std::string error;
-  out.empty = EmptyScene(out.origin, &error);
-  if (!out.empty) {
-    std::cerr << cmd << ": cannot build the empty scene of an open sky: " << error << '\n';
-    return kExitSoftware;
-  }
-  out.scene = out.empty.get();
-  return kExitOk;
 }
 
 // Every receiver's observations (its recording, or its simulation in `sim`, whose receivers
@@ -290,51 +233,6 @@ std::vector<ReceiverOutcome> Outcomes(const scenarios::PreparedScenario& p,
         }));
   }
   return outcomes;
-}
-
-// The map over the receivers (RunErrorMapOptions); nullopt after saying why. `text` says how
-// it was made, for the report.
-std::optional<aiding::ErrorMap> ComputeRunMap(const scenarios::PreparedScenario& p,
-                                              const gnss::Geodetic& origin,
-                                              const RunArgs& a,
-                                              const std::string& cmd,
-                                              const std::string& name,
-                                              std::string& text) {
-  RunMapGeometry geometry;
-  if (!p.mesh) geometry.max_points = kOpenSkyMapPoints;
-  const aiding::ErrorMapOptions o = RunErrorMapOptions(p, origin, geometry, a.threads);
-  if (const std::string invalid = o.Validate(); !invalid.empty()) {
-    std::cerr << "error: " << name << ": error map: " << invalid << '\n';
-    return std::nullopt;
-  }
-  Progress progress(cmd + ": error map", a.quiet, "points");
-  aiding::ErrorMapResult r =
-      aiding::ComputeErrorMap(o, p.nav, p.city(), [&](std::size_t done, std::size_t total) {
-        progress.Update(done, total);
-      });
-  progress.Finish();
-  const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
-  text = "computed, " + MapText(r.map, epochs, o.step_s) +
-         ", LS positioning, the scenario's propagation models (diffraction " +
-         (o.models.diffraction ? "on" : "off") + "), no noise, receiver model " + o.receiver.name;
-  if (!a.quiet) {
-    std::fprintf(stderr,
-                 "%s: error map of %zu points (%d x %d at %g m), %zu epoch(s), in %.1f s: good "
-                 "%zu, medium %zu, bad %zu, no fix %zu, inside %zu\n",
-                 cmd.c_str(),
-                 r.stats.points,
-                 r.map.grid.NumCols(),
-                 r.map.grid.NumRows(),
-                 r.map.grid.spacing_m,
-                 epochs,
-                 r.stats.seconds,
-                 r.stats.by_class[0],
-                 r.stats.by_class[1],
-                 r.stats.by_class[2],
-                 r.stats.no_fix,
-                 r.stats.inside_building);
-  }
-  return std::move(r.map);
 }
 
 // Every epoch group through the solver, each result recorded in its receiver's outcome.
@@ -398,13 +296,16 @@ RunDescription Describe(const scenarios::PreparedScenario& p,
   return d;
 }
 
-// results.csv, the .pos files, the figures, the map and report.md; kExitOk or the exit code.
+// results.csv, the .pos files, the figures, the map (errormap.csv and `map_json` as
+// errormap.json, the folder `canyon errormap` writes, so that `--errormap DIR` takes this run's
+// map) and report.md; kExitOk or the exit code.
 int WriteOutputs(const std::string& dir,
                  const scenarios::PreparedScenario& p,
                  const std::vector<ReceiverOutcome>& outcomes,
                  const std::vector<ReceiverSummary>& summaries,
                  const std::vector<RunMethod>& methods,
                  const aiding::ErrorMap& map,
+                 const std::string& map_json,
                  const RunDescription& description,
                  const std::string& cmd) {
   const auto file = [&](const char* name) { return (fs::path(dir) / name).string(); };
@@ -427,6 +328,11 @@ int WriteOutputs(const std::string& dir,
   aiding::WriteErrorMapCsv(csv, map);
   csv.close();
   if (!csv) return WriteFailed(cmd, file("errormap.csv"));
+  std::ofstream json;
+  if (!OpenOutput(file("errormap.json"), json)) return kExitCantCreate;
+  json << map_json;
+  json.close();
+  if (!json) return WriteFailed(cmd, file("errormap.json"));
   std::vector<MapMarker> markers;
   for (const sim::ReceiverSetup& rx : p.receivers) {
     markers.push_back({rx.id, gnss::GeodeticFromEcef(rx.motion.StateAt(0.0).pos_ecef)});
@@ -556,20 +462,25 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
   std::vector<ReceiverOutcome> outcomes = Outcomes(p, sim_run.simulation, obs);
 
   // 4. The predicted error map.
-  std::string map_text;
+  // Its metadata: a map read keeps the one it came with (copied as it is).
+  std::string map_text, map_json;
   if (map) {
     map_text = "read from `" + a.errormap_dir + "` (" + MapText(*map, 0, 0.0) + ")";
+    std::ifstream given(fs::path(a.errormap_dir) / "errormap.json", std::ios::binary);
+    map_json.assign(std::istreambuf_iterator<char>(given), std::istreambuf_iterator<char>());
   } else {
-    map = ComputeRunMap(p, scene.origin, a, cmd, name, map_text);
+    aiding::ErrorMapOptions map_options;
+    map = ComputeRunMap(p, scene.origin, a.threads, a.quiet, cmd, name, map_text, map_options);
     if (!map) return kExitDataError;
+    ErrorMapSources sources = ScenarioMapSources(p.scenario);
+    sources.scenario_path = name;
+    sources.canyon_version = CANYON_VERSION;
+    map_json = ErrorMapMetadata(map_options, *map, sources).Block();
   }
 
   // 5. Every epoch of every receiver, all methods at once.
-  collab::CollabOptions co;
-  co.aided.spp.systems = p.options.systems;
-  co.ls.systems = p.options.systems;
-  co.dd.systems = p.options.systems;
-  co.aided.sdm.grid.threads = a.threads;
+  // The options canyon server solves with too (collab_setup.h).
+  const collab::CollabOptions co = RunCollabOptions(p.options.systems, a.threads);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
@@ -583,7 +494,8 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
   const std::vector<ReceiverSummary> summaries = Summarize(outcomes, a.methods, map->thresholds);
   const RunDescription description = Describe(p, name, groups.size(), simulated, map_text);
   if (const int rc =
-          WriteOutputs(a.out_dir, p, outcomes, summaries, a.methods, *map, description, cmd);
+          WriteOutputs(
+              a.out_dir, p, outcomes, summaries, a.methods, *map, map_json, description, cmd);
       rc != kExitOk) {
     return rc;
   }

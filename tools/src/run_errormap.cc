@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "canyon/gnss/constants.h"
 #include "errormap_files.h"
+#include "report.h"
 
 namespace canyon::tools {
 namespace {
@@ -98,6 +100,73 @@ std::unique_ptr<raytrace::Scene> EmptyScene(const gnss::Geodetic& origin, std::s
   citymodels::CityMesh mesh;
   mesh.origin = origin;
   return raytrace::Scene::Build(mesh, error);
+}
+
+std::string MapText(const aiding::ErrorMap& map, std::size_t epochs, double step_s) {
+  char buf[400];
+  std::snprintf(buf,
+                sizeof buf,
+                "%d x %d points %g m apart over east %.0f..%.0f m, north %.0f..%.0f m of the "
+                "origin, at %.1f m height",
+                map.grid.NumCols(),
+                map.grid.NumRows(),
+                map.grid.spacing_m,
+                map.grid.west_m,
+                map.grid.east_m,
+                map.grid.south_m,
+                map.grid.north_m,
+                map.height_m);
+  std::string s = buf;
+  if (epochs > 0) {
+    std::snprintf(buf, sizeof buf, ", %zu epoch(s) every %g s", epochs, step_s);
+    s += buf;
+  }
+  return s;
+}
+
+std::optional<aiding::ErrorMap> ComputeRunMap(const scenarios::PreparedScenario& p,
+                                              const gnss::Geodetic& origin,
+                                              int threads,
+                                              bool quiet,
+                                              const std::string& cmd,
+                                              const std::string& name,
+                                              std::string& text,
+                                              aiding::ErrorMapOptions& o) {
+  RunMapGeometry geometry;
+  if (!p.mesh) geometry.max_points = kOpenSkyMapPoints;
+  o = RunErrorMapOptions(p, origin, geometry, threads);
+  if (const std::string invalid = o.Validate(); !invalid.empty()) {
+    std::fprintf(stderr, "error: %s: error map: %s\n", name.c_str(), invalid.c_str());
+    return std::nullopt;
+  }
+  Progress progress(cmd + ": error map", quiet, "points");
+  aiding::ErrorMapResult r =
+      aiding::ComputeErrorMap(o, p.nav, p.city(), [&](std::size_t done, std::size_t total) {
+        progress.Update(done, total);
+      });
+  progress.Finish();
+  const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
+  text = "computed, " + MapText(r.map, epochs, o.step_s) +
+         ", LS positioning, the scenario's propagation models (diffraction " +
+         (o.models.diffraction ? "on" : "off") + "), no noise, receiver model " + o.receiver.name;
+  if (!quiet) {
+    std::fprintf(stderr,
+                 "%s: error map of %zu points (%d x %d at %g m), %zu epoch(s), in %.1f s: good "
+                 "%zu, medium %zu, bad %zu, no fix %zu, inside %zu\n",
+                 cmd.c_str(),
+                 r.stats.points,
+                 r.map.grid.NumCols(),
+                 r.map.grid.NumRows(),
+                 r.map.grid.spacing_m,
+                 epochs,
+                 r.stats.seconds,
+                 r.stats.by_class[0],
+                 r.stats.by_class[1],
+                 r.stats.by_class[2],
+                 r.stats.no_fix,
+                 r.stats.inside_building);
+  }
+  return std::move(r.map);
 }
 
 gnss::Parsed<aiding::ErrorMap> ReadErrorMapFolder(const std::string& dir) {

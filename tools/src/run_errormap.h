@@ -49,6 +49,25 @@ gnss::Geodetic OpenSkyOrigin(const scenarios::PreparedScenario& prepared);
 // matching predicts every satellite visible, and no satellite is excluded as NLOS.
 std::unique_ptr<raytrace::Scene> EmptyScene(const gnss::Geodetic& origin, std::string* error);
 
+// The map over the receivers (RunErrorMapOptions at RunMapGeometry's defaults, left in `o`;
+// at most kOpenSkyMapPoints without a city), computed with a progress line unless quiet, and
+// its size and class counts on stderr; nullopt after saying why (invalid options, "error:
+// NAME: error map: ..."). `text` says how it was made, for canyon run's report. `cmd` names
+// the program, `name` the scenario in messages. `canyon run` and `canyon server` compute the
+// map alike.
+std::optional<aiding::ErrorMap> ComputeRunMap(const scenarios::PreparedScenario& p,
+                                              const gnss::Geodetic& origin,
+                                              int threads,
+                                              bool quiet,
+                                              const std::string& cmd,
+                                              const std::string& name,
+                                              std::string& text,
+                                              aiding::ErrorMapOptions& o);
+
+// "50 x 40 points 4 m apart over east -60..140 m, north ... at 1.5 m height[, N epoch(s)
+// every S s]" (epochs when > 0), for messages and the report.
+std::string MapText(const aiding::ErrorMap& map, std::size_t epochs, double step_s);
+
 // DIR/errormap.json (its grid, origin, height, thresholds, tile) and DIR/errormap.csv as
 // `canyon errormap` writes them; one whole map (tile 1/1, else an error: merge the tiles
 // first). Errors located in the two files.

@@ -1,18 +1,347 @@
-// `canyon server`: placeholder until the command lands.
+// canyon server (--scenario FILE | --model FILE --origin LAT LON H) [--errormap DIR] ...: the
+// live collaborative-positioning server on DDS (canyon::server::LiveServer) with the solver,
+// scene and error map `canyon run` uses (collab_setup.h, run_errormap.h), so that an epoch
+// every agent delivered gets the solutions `canyon run` gives it. docs/live.md, docs/cli.md.
+#include <array>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
 
+#include "canyon/citymodels/load.h"
+#include "canyon/collab/collaborative.h"
+#include "canyon/dds/participant.h"
+#include "canyon/gnss/constants.h"
+#include "canyon/gnss/rinex_nav.h"
+#include "canyon/raytrace/scene.h"
+#include "canyon/scenarios/runner.h"
+#include "canyon/scenarios/scenario.h"
+#include "canyon/server/live_server.h"
+#include "collab_setup.h"
 #include "commands.h"
+#include "report.h"
+#include "run_errormap.h"
 
 namespace canyon::tools {
+namespace {
+
+namespace fs = std::filesystem;
+using gnss::kDegToRad;
+
+struct ServerCliArgs {
+  std::string scenario_path;
+  std::string model_path;
+  std::vector<double> origin;  // lat_deg lon_deg height_m
+  std::string up = "z";
+  std::string errormap_dir;
+  std::vector<std::string> nav_paths;
+  int domain = 0;
+  std::string transport = "loopback";
+  std::string out_dir = ".";
+  std::string server_id = "canyon-server";
+  int expect_agents = 0;
+  double wait_ms = 200.0;
+  double exit_when_idle_s = 0.0;
+  int threads = 0;
+  bool quiet = false;
+};
+
+// Set by SIGINT / SIGTERM; the server's loop polls it at least every 0.1 s.
+std::atomic<bool> g_stop{false};
+static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
+
+extern "C" void OnStopSignal(int) { g_stop.store(true); }
+
+void InstallStopHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+// "" or the usage message.
+std::string CheckUsage(const ServerCliArgs& a) {
+  if (a.scenario_path.empty() == a.model_path.empty()) {
+    return "give either --scenario FILE or --model FILE --origin LAT LON H";
+  }
+  if (!a.model_path.empty() && a.errormap_dir.empty()) {
+    return "--model: needs --errormap DIR (the map is computed only from a --scenario)";
+  }
+  if (!a.origin.empty() && a.model_path.empty()) return "--origin: only with --model";
+  if (!a.origin.empty()) {
+    citymodels::LoadOptions load;
+    load.origin = gnss::Geodetic{a.origin[0] * kDegToRad, a.origin[1] * kDegToRad, a.origin[2]};
+    if (const std::string e = load.Validate(); !e.empty()) return "--origin: " + e;
+  }
+  if (!citymodels::UpAxisFromString(a.up)) return "--up: expected z or y, got '" + a.up + "'";
+  if (a.domain < 0 || a.domain > dds::kMaxDomainId) {
+    return "--domain: must be in [0, " + std::to_string(dds::kMaxDomainId) + "]";
+  }
+  if (!dds::TransportModeFromString(a.transport)) {
+    return "--transport: expected loopback or all-interfaces, got '" + a.transport + "'";
+  }
+  if (const std::string e = dds::ValidateId(a.server_id, "--id"); !e.empty()) return e;
+  if (a.expect_agents < 0) return "--expect-agents: must be >= 0 (0 = not known in advance)";
+  if (!(a.wait_ms >= 0.0 && a.wait_ms <= 60000.0)) return "--wait-ms: must be in [0, 60000]";
+  if (!(a.exit_when_idle_s >= 0.0)) return "--exit-when-idle-s: must be >= 0 (0 = never)";
+  if (a.threads < 0) return "--threads: must be >= 0 (0 = all hardware threads)";
+  if (a.out_dir.empty()) return "--out: must name a folder";
+  return "";
+}
+
+// The city, its scene and the map the solver needs, whichever way they were given.
+struct ServerCity {
+  std::optional<scenarios::PreparedScenario> prepared;  // --scenario
+  std::optional<citymodels::CityMesh> mesh;             // --model
+  std::unique_ptr<raytrace::Scene> model_scene;
+  SceneChoice scene;
+  aiding::ErrorMap map;
+  std::array<bool, gnss::kNumConstellations> systems = gnss::SppOptions{}.systems;
+};
+
+// kExitOk or the exit code after saying why.
+int ReadGivenMap(const std::string& dir, const char* cmd, std::optional<aiding::ErrorMap>& map) {
+  auto m = ReadErrorMapFolder(dir);
+  if (!m.ok()) {
+    PrintErrors(m.errors);
+    std::cerr << cmd << ": " << m.errors.size() << " error(s) in the map of " << dir
+              << "; not started\n";
+    return kExitDataError;
+  }
+  map = std::move(m.value);
+  return kExitOk;
+}
+
+int LoadScenarioCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
+  const auto scenario = scenarios::LoadScenarioFile(a.scenario_path);
+  if (!scenario.ok()) {
+    PrintErrors(scenario.errors);
+    std::cerr << cmd << ": " << scenario.errors.size() << " error(s) in " << a.scenario_path
+              << "; not started\n";
+    return kExitDataError;
+  }
+  std::optional<aiding::ErrorMap> map;
+  if (!a.errormap_dir.empty()) {
+    if (const int rc = ReadGivenMap(a.errormap_dir, cmd, map); rc != kExitOk) return rc;
+  }
+  scenarios::RunOptions run_options;
+  run_options.threads = a.threads;
+  auto prepared = scenarios::PrepareScenario(scenario.value, run_options);
+  if (!prepared.ok()) {
+    PrintErrors(prepared.errors);
+    std::cerr << cmd << ": " << prepared.errors.size() << " error(s) preparing " << a.scenario_path
+              << "; not started\n";
+    return kExitDataError;
+  }
+  city.prepared = std::move(prepared.value);
+  const scenarios::PreparedScenario& p = *city.prepared;
+  for (const std::string& w : p.warnings) std::cerr << cmd << ": warning: " << w << '\n';
+  if (const int rc = ChooseScene(p, map, a.errormap_dir, cmd, city.scene); rc != kExitOk) {
+    return rc;
+  }
+  if (!map) {
+    // As canyon run computes it: over the receivers, the scenario's whole span.
+    std::string text;
+    aiding::ErrorMapOptions options;
+    map = ComputeRunMap(
+        p, city.scene.origin, a.threads, a.quiet, cmd, a.scenario_path, text, options);
+    if (!map) return kExitDataError;
+  }
+  city.map = std::move(*map);
+  city.systems = p.options.systems;
+  return kExitOk;
+}
+
+int LoadModelCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
+  std::optional<aiding::ErrorMap> map;
+  if (const int rc = ReadGivenMap(a.errormap_dir, cmd, map); rc != kExitOk) return rc;
+  citymodels::LoadOptions load;
+  if (!a.origin.empty()) {
+    load.origin = gnss::Geodetic{a.origin[0] * kDegToRad, a.origin[1] * kDegToRad, a.origin[2]};
+  }
+  load.up_axis = *citymodels::UpAxisFromString(a.up);
+  auto model = citymodels::LoadCityModel(a.model_path, load);
+  if (!model.ok()) {
+    PrintErrors(model.errors);
+    std::cerr << cmd << ": " << model.errors.size() << " error(s) in " << a.model_path
+              << "; not started\n";
+    return kExitDataError;
+  }
+  city.mesh = std::move(model.value);
+  std::string error;
+  city.model_scene = raytrace::Scene::Build(*city.mesh, &error);
+  if (!city.model_scene) {
+    std::cerr << "error: " << a.model_path << ":0: scene: " << error << '\n';
+    return kExitDataError;
+  }
+  if (const std::string d = OriginMismatch(*map, city.mesh->origin); !d.empty()) {
+    std::cerr << "error: " << (fs::path(a.errormap_dir) / "errormap.json").string()
+              << ": origin: the map's origin is not the model's: " << d << '\n';
+    return kExitDataError;
+  }
+  city.scene.scene = city.model_scene.get();
+  city.scene.origin = city.mesh->origin;
+  city.map = std::move(*map);
+  return kExitOk;
+}
+
+std::string Ms(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f ms", s * 1e3);
+  return buf;
+}
+
+int RunServer(const ServerCliArgs& a) {
+  const char* cmd = "canyon server";
+  InstallStopHandlers();  // from the start: a stop during the setup ends it cleanly too
+  if (const std::string usage = CheckUsage(a); !usage.empty()) {
+    std::cerr << cmd << ": " << usage << '\n';
+    return kExitUsage;
+  }
+  std::vector<std::string> inputs = a.nav_paths;
+  inputs.push_back(a.scenario_path.empty() ? a.model_path : a.scenario_path);
+  if (!a.errormap_dir.empty()) {
+    inputs.push_back((fs::path(a.errormap_dir) / "errormap.json").string());
+    inputs.push_back((fs::path(a.errormap_dir) / "errormap.csv").string());
+  }
+  if (const int missing = CheckInputsExist(inputs); missing != kExitOk) return missing;
+
+  // Navigation files first (cheap), then the city and the map.
+  gnss::NavData file_nav;
+  if (!a.nav_paths.empty()) {
+    auto nav = gnss::ReadRinexNavFiles(a.nav_paths);
+    if (!nav.ok()) {
+      PrintErrors(nav.errors);
+      std::cerr << cmd << ": " << nav.errors.size() << " error(s) in the navigation files; not "
+                << "started\n";
+      return kExitDataError;
+    }
+    file_nav = std::move(nav.value);
+  }
+  ServerCity city;
+  const int rc =
+      a.scenario_path.empty() ? LoadModelCity(a, cmd, city) : LoadScenarioCity(a, cmd, city);
+  if (rc != kExitOk) return rc;
+
+  const collab::CollabOptions co = RunCollabOptions(city.systems, a.threads);
+  if (const std::string invalid = co.Validate(); !invalid.empty()) {
+    std::cerr << cmd << ": " << invalid << '\n';
+    return kExitSoftware;
+  }
+  auto solver = std::make_shared<collab::CollaborativeSolver>(*city.scene.scene, city.map, co);
+  server::SolveFunction solve = [solver](std::span<const collab::ReceiverEpochInput> inputs,
+                                         const gnss::NavData& nav) {
+    return solver->SolveEpoch(inputs, nav);
+  };
+
+  server::LiveServerOptions o;
+  o.participant.domain_id = a.domain;
+  o.participant.transport = *dds::TransportModeFromString(a.transport);
+  o.participant.name = a.server_id;
+  o.server_id = a.server_id;
+  o.out_dir = a.out_dir;
+  o.assembler.expected_agents = a.expect_agents;
+  o.assembler.wait_s = a.wait_ms * 1e-3;
+  o.exit_when_idle_s = a.exit_when_idle_s;
+  o.quiet = a.quiet;
+  if (const std::string invalid = o.Validate(); !invalid.empty()) {
+    std::cerr << cmd << ": " << invalid << '\n';
+    return kExitSoftware;
+  }
+  std::error_code ec;
+  fs::create_directories(a.out_dir, ec);
+  if (ec) {
+    std::cerr << "error: " << a.out_dir << ": cannot create the folder: " << ec.message() << '\n';
+    return kExitCantCreate;
+  }
+  auto server = server::LiveServer::Create(o, std::move(file_nav), solve);
+  if (!server.ok()) {
+    std::cerr << cmd << ": " << server.error << '\n';
+    return server.error.rfind("cannot ", 0) == 0 ? kExitCantCreate : kExitSoftware;
+  }
+  if (!a.quiet) {
+    std::fprintf(stderr,
+                 "%s: serving on domain %d (%s), map %s; logs in %s\n",
+                 cmd,
+                 a.domain,
+                 a.transport.c_str(),
+                 MapText(city.map, 0, 0.0).c_str(),
+                 a.out_dir.c_str());
+  }
+  const server::ServerSummary s = server.value->Run(g_stop);
+  if (!a.quiet) {
+    const server::ServerStats& st = s.stats;
+    std::fprintf(stderr,
+                 "%s: stopped (%s) after %.1f s: %zu agent(s), %llu epochs, %llu solutions; "
+                 "%s; latency p50 %s, p99 %s (from the agents' timestamps)\n",
+                 cmd,
+                 std::string(server::ToString(s.stop)).c_str(),
+                 s.uptime_s,
+                 s.agents_seen,
+                 static_cast<unsigned long long>(st.epochs_processed),
+                 static_cast<unsigned long long>(st.solutions_published),
+                 st.CountsLine().c_str(),
+                 Ms(st.latency_from_source.Percentile(50)).c_str(),
+                 Ms(st.latency_from_source.Percentile(99)).c_str());
+  }
+  if (!s.log_error.empty()) return kExitCantCreate;
+  return kExitOk;
+}
+
+}  // namespace
 
 void RegisterServer(CLI::App& app, CommandRegistry& registry) {
-  CLI::App* sub = app.add_subcommand("server", "The collaborative-positioning server on DDS (not yet implemented)");
-  sub->callback([&registry] {
-    registry.Set([] {
-      std::cerr << "canyon server: not implemented yet\n";
-      return kExitSoftware;
-    });
-  });
+  auto args = std::make_shared<ServerCliArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "server",
+      "The collaborative-positioning server on DDS: raw epochs of the agents in, grouped by GNSS "
+      "time and solved as canyon run solves them, solutions and status out (docs/live.md)");
+  sub->add_option("--scenario",
+                  args->scenario_path,
+                  "scenario file (YAML): its city, constellations and (without --errormap) the "
+                  "error map canyon run computes");
+  sub->add_option("--model", args->model_path, "city model file instead of a scenario");
+  sub->add_option("--origin", args->origin, "the model's origin: LAT_DEG LON_DEG HEIGHT_M")
+      ->expected(3);
+  sub->add_option("--up", args->up, "which axis of a mesh file is up: z | y")
+      ->capture_default_str();
+  sub->add_option("--errormap",
+                  args->errormap_dir,
+                  "a folder with errormap.json and errormap.csv (canyon errormap or canyon run)");
+  sub->add_option(
+      "--nav", args->nav_paths, "RINEX navigation file(s), merged with what rt/canyon/nav brings");
+  sub->add_option("--domain", args->domain, "DDS domain id, 0..232")->capture_default_str();
+  sub->add_option("--transport", args->transport, "loopback | all-interfaces")
+      ->capture_default_str();
+  sub->add_option("--out",
+                  args->out_dir,
+                  "folder of server-log.csv and server-events.log (created if needed)")
+      ->capture_default_str();
+  sub->add_option("--id", args->server_id, "the server's id on rt/canyon/status")
+      ->capture_default_str();
+  sub->add_option("--expect-agents",
+                  args->expect_agents,
+                  "agents to wait for before epochs are solved early (0 = not known)")
+      ->capture_default_str();
+  sub->add_option("--wait-ms",
+                  args->wait_ms,
+                  "longest wait for an epoch's stragglers after its first sample (ms)")
+      ->capture_default_str();
+  sub->add_option("--exit-when-idle-s",
+                  args->exit_when_idle_s,
+                  "stop after this long without samples (s); 0 = never")
+      ->capture_default_str();
+  sub->add_option("--threads", args->threads, "threads, 0 = all hardware threads (same output)")
+      ->capture_default_str();
+  sub->add_flag("-q,--quiet", args->quiet, "nothing on stderr but errors");
+  sub->final_callback([&registry, args] { registry.Set([args] { return RunServer(*args); }); });
 }
 
 }  // namespace canyon::tools

@@ -1,0 +1,610 @@
+// The live server's loop: intake (take, validate, assemble, status) on the caller's thread, the
+// solver and the solutions on a worker (live_server.h; docs/live.md).
+#include "canyon/server/live_server.h"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <deque>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <optional>
+#include <thread>
+#include <utility>
+
+#include "canyon/aiding/errormap.h"
+#include "canyon/gnss/constants.h"
+#include "canyon/gnss/frames.h"
+#include "canyon/gnss/time.h"
+#include "canyon/server/nav_sources.h"
+
+namespace canyon::server {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+constexpr const char* kLogName = "server-log.csv";
+constexpr const char* kEventsName = "server-events.log";
+// The GPS epoch, 1980-01-06 00:00:00 UTC, in UNIX seconds.
+constexpr double kGpsEpochUnix_s = 315964800.0;
+
+double UtcNow_s() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// GPST of a UNIX time: GPST runs ahead of UTC by the leap seconds since 1980 (IERS Bulletin C).
+gnss::GpsTime GpsTimeFromUnix(double unix_s) {
+  const auto ns = static_cast<std::int64_t>(std::llround((unix_s - kGpsEpochUnix_s) * 1e9));
+  const gnss::GpsTime approx = gnss::GpsTime::FromNs(ns);
+  return approx.PlusNs(gnss::GpsMinusUtcSeconds(approx) * gnss::kNsPerSecond);
+}
+
+std::string WeekTow(const gnss::GpsTime& t) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%d:%.3f", t.Week(), t.Tow_s());
+  return buf;
+}
+
+// A message's time tag as it came (it may be out of range), for the events log.
+std::string WeekTow(const msg::GnssTime& t) {
+  char buf[64];
+  std::snprintf(buf,
+                sizeof buf,
+                "%d:%.3f",
+                static_cast<int>(t.week()),
+                static_cast<double>(t.tow_ns()) * 1e-9);
+  return buf;
+}
+
+// A reason for a one-line log entry: control characters as spaces.
+std::string OneLine(std::string s) {
+  for (char& c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  }
+  return s;
+}
+
+std::string Num(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+}  // namespace
+
+std::string PrintableId(std::string_view id) {
+  if (id.empty()) return "''";
+  constexpr std::size_t kShown = 80;
+  std::string out;
+  for (std::size_t i = 0; i < id.size() && i < kShown; ++i) {
+    const unsigned char c = static_cast<unsigned char>(id[i]);
+    if (std::isalnum(c) || c == '.' || c == '_' || c == '-') {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (id.size() > kShown) out += "...(" + std::to_string(id.size()) + " characters)";
+  return out;
+}
+
+std::string_view ToString(StopReason r) { return r == StopReason::kIdle ? "idle" : "requested"; }
+
+std::string LiveServerOptions::Validate() const {
+  if (std::string e = participant.Validate(); !e.empty()) return e;
+  if (std::string e = dds::ValidateId(server_id, "LiveServerOptions::server_id"); !e.empty()) {
+    return e;
+  }
+  if (out_dir.empty()) return "LiveServerOptions::out_dir: empty, must name a folder";
+  if (std::string e = assembler.Validate(); !e.empty()) return e;
+  if (std::string e = limits.Validate(); !e.empty()) return e;
+  if (!(status_period_s > 0.0 && status_period_s <= 3600.0)) {
+    return "LiveServerOptions::status_period_s = " + Num(status_period_s) +
+           ", must be in (0, 3600] s";
+  }
+  if (!(exit_when_idle_s >= 0.0)) {
+    return "LiveServerOptions::exit_when_idle_s = " + Num(exit_when_idle_s) +
+           ", must be >= 0 (0 = never)";
+  }
+  if (!(poll_s > 0.0 && poll_s <= 0.1)) {
+    return "LiveServerOptions::poll_s = " + Num(poll_s) + ", must be in (0, 0.1] s";
+  }
+  if (latency_window < 1) return "LiveServerOptions::latency_window = 0, must be >= 1";
+  return "";
+}
+
+struct LiveServer::State {
+  LiveServerOptions options;
+  SolveFunction solve;
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Reader<msg::RawEpoch>> raw_reader;
+  std::unique_ptr<dds::Reader<msg::NavData>> nav_reader;
+  std::unique_ptr<dds::Writer<msg::Solution>> solution_writer;
+  std::unique_ptr<dds::Writer<msg::ServerStatus>> status_writer;
+  std::string log_path, events_path;
+
+  // Intake thread only.
+  EpochAssembler assembler;
+  NavSources nav;
+  std::optional<gnss::GpsTime> newest_accepted;  // the validation's reference time
+  Clock::time_point start = Clock::now();
+
+  // Shared by both threads, under `mutex`.
+  std::mutex mutex;
+  ServerStats stats;
+  std::ofstream log, events;
+  bool events_dirty = false;
+  std::array<std::size_t, kNumRejectKinds> logged{};
+  std::shared_ptr<const gnss::NavData> nav_snapshot;
+  bool warned_no_nav = false;
+  std::string log_error;
+
+  // The released epochs, from intake to the worker.
+  std::mutex queue_mutex;
+  std::condition_variable queue_cv;
+  std::deque<AssembledEpoch> queue;
+  bool intake_done = false;
+  bool worker_busy = false;
+
+  State(const LiveServerOptions& o, gnss::NavData file_nav, SolveFunction s)
+      : options(o), solve(std::move(s)), assembler(o.assembler), nav(std::move(file_nav)) {
+    stats.latency_from_reception = LatencyWindow(o.latency_window);
+    stats.latency_from_source = LatencyWindow(o.latency_window);
+    nav_snapshot = nav.merged();
+  }
+
+  double Uptime_s() const { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+  // One line of the events log (under `mutex`).
+  void EventLocked(const std::string& line) {
+    char t[32];
+    std::snprintf(t, sizeof t, "%.3f ", Uptime_s());
+    events << t << line << '\n';
+    events_dirty = true;
+  }
+  void Event(const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex);
+    EventLocked(line);
+  }
+  void Say(const std::string& line) const {
+    if (!options.quiet) std::fprintf(stderr, "canyon server: %s\n", line.c_str());
+  }
+  void FlushLocked() {
+    if (events_dirty) {
+      events.flush();
+      events_dirty = false;
+    }
+    log.flush();
+    if ((!events || !log) && log_error.empty()) {
+      log_error = "cannot write " + (events ? log_path : events_path);
+      std::fprintf(stderr, "canyon server: error: %s (serving on)\n", log_error.c_str());
+    }
+  }
+
+  void Reject(RejectKind kind, std::string_view agent, const std::string& what) {
+    std::lock_guard<std::mutex> lock(mutex);
+    stats.Reject(kind, OneLine(what));
+    std::size_t& n = logged[static_cast<std::size_t>(kind)];
+    if (n < options.max_logged_rejections_per_kind) {
+      EventLocked("rejected " + std::string(ToString(kind)) + " agent=" + PrintableId(agent) + " " +
+                  OneLine(what));
+    } else if (n == options.max_logged_rejections_per_kind) {
+      EventLocked("rejected " + std::string(ToString(kind)) + " (" + std::to_string(n) +
+                  " logged; further ones are counted, not logged)");
+    }
+    ++n;
+  }
+
+  void TakeNav();
+  std::size_t TakeRaw();  // samples taken
+  void Enqueue(std::vector<AssembledEpoch> epochs);
+  void PublishStatus();
+  void Worker();
+  void Solve(AssembledEpoch& epoch);
+};
+
+void LiveServer::State::TakeNav() {
+  dds::Taken<msg::NavData> taken = nav_reader->Take();
+  for (dds::Sample<msg::NavData>& s : taken.samples) {
+    const std::string source = s.data.source_id().to_string();
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.nav_received;
+    }
+    std::string reason = dds::ValidateNavData(s.data);
+    if (!reason.empty()) {
+      Reject(RejectKind::kInvalidNav, source, "source " + PrintableId(source) + ": " + reason);
+      continue;
+    }
+    gnss::NavData set = dds::NavDataFromMessage(s.data);
+    const std::size_t kepler = s.data.kepler().size(), glonass = s.data.glonass().size();
+    nav.Update(source, std::move(set));
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.nav_accepted;
+    nav_snapshot = nav.merged();
+    EventLocked("nav source=" + source + " kepler=" + std::to_string(kepler) + " glonass=" +
+                std::to_string(glonass) + " merged_sources=" + std::to_string(nav.num_sources()) +
+                " merged_ephemerides=" + std::to_string(nav_snapshot->NumEphemerides()));
+  }
+}
+
+std::size_t LiveServer::State::TakeRaw() {
+  dds::Taken<msg::RawEpoch> taken = raw_reader->Take();
+  const double now_s = Uptime_s();
+  const double utc_s = UtcNow_s();
+  for (dds::Sample<msg::RawEpoch>& s : taken.samples) {
+    const std::string agent = s.data.agent_id().to_string();
+    const std::string where =
+        "seq=" + std::to_string(s.data.sequence_number()) + " time=" + WeekTow(s.data.rx_time());
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.raw_received;
+    }
+    dds::RawEpochLimits limits = options.limits;
+    limits.reference_time = newest_accepted;
+    if (const std::string reason = dds::ValidateRawEpoch(s.data, limits); !reason.empty()) {
+      Reject(ClassifyRejection(reason), agent, where + " reason: " + reason);
+      continue;
+    }
+    Arrival a;
+    a.input = dds::ReceiverEpochInputFromMessage(s.data, options.preferences);
+    a.arrival_s = now_s;
+    a.source_time_s = s.source_time_s;
+    // Fast DDS stamps samples on reception; the time they were taken stands in if it did not.
+    a.reception_time_s = s.reception_time_s > 0.0 ? s.reception_time_s : utc_s;
+    a.sequence_number = s.data.sequence_number();
+    const gnss::GpsTime t = a.input.rx_time;
+    const AdmitResult r = assembler.Add(std::move(a), now_s);
+    if (r.admission != Admission::kAccepted) {
+      Reject(r.admission == Admission::kLate ? RejectKind::kLate : RejectKind::kDuplicate,
+             agent,
+             where + " reason: " + r.detail);
+      continue;
+    }
+    if (!newest_accepted || *newest_accepted < t) newest_accepted = t;
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.raw_accepted;
+    if (r.joined) {
+      ++stats.agents_joined;
+      EventLocked("joined " + agent + " " + where +
+                  " alive=" + std::to_string(assembler.alive_agents().size()));
+      Say("agent " + agent + " joined (" + std::to_string(assembler.alive_agents().size()) +
+          " alive)");
+    }
+  }
+  for (const std::string& agent : taken.lost) {
+    if (!assembler.MarkLost(agent)) continue;  // never accepted (e.g. an invalid id), or known lost
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.agents_lost;
+    EventLocked("lost " + agent + " alive=" + std::to_string(assembler.alive_agents().size()));
+    Say("agent " + agent + " lost (" + std::to_string(assembler.alive_agents().size()) + " alive)");
+  }
+  return taken.samples.size();
+}
+
+void LiveServer::State::Enqueue(std::vector<AssembledEpoch> epochs) {
+  if (epochs.empty()) return;
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    for (AssembledEpoch& e : epochs) queue.push_back(std::move(e));
+  }
+  queue_cv.notify_one();
+}
+
+void LiveServer::State::PublishStatus() {
+  dds::ServerStatus s;
+  s.server_id = options.server_id;
+  s.time = GpsTimeFromUnix(UtcNow_s());
+  s.uptime_s = Uptime_s();
+  s.agents_seen = static_cast<std::uint32_t>(assembler.agents_seen());
+  s.agents_alive = static_cast<std::uint32_t>(assembler.alive_agents().size());
+  std::lock_guard<std::mutex> lock(mutex);
+  s.epochs_processed = stats.epochs_processed;
+  s.samples_received = stats.raw_received;
+  s.samples_rejected = stats.TotalRejected();
+  s.last_rejection = stats.last_rejection.substr(0, dds::kIdCapacity);
+  const LatencyWindow& w = stats.latency_from_source;
+  s.latency_p50_s = w.Percentile(50);
+  s.latency_p90_s = w.Percentile(90);
+  s.latency_p99_s = w.Percentile(99);
+  s.latency_max_s = w.Max();
+  if (const std::string e = status_writer->Write(dds::ToStatusMessage(s)); !e.empty()) {
+    EventLocked("status not published: " + e);
+  } else {
+    ++stats.status_published;
+  }
+}
+
+void LiveServer::State::Worker() {
+  for (;;) {
+    AssembledEpoch epoch;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex);
+      queue_cv.wait(lock, [&] { return !queue.empty() || intake_done; });
+      if (queue.empty()) return;  // intake done and nothing left
+      epoch = std::move(queue.front());
+      queue.pop_front();
+      worker_busy = true;
+    }
+    Solve(epoch);
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    worker_busy = false;
+  }
+}
+
+void LiveServer::State::Solve(AssembledEpoch& epoch) {
+  std::vector<collab::ReceiverEpochInput> inputs;
+  inputs.reserve(epoch.arrivals.size());
+  for (Arrival& a : epoch.arrivals) inputs.push_back(std::move(a.input));
+  std::shared_ptr<const gnss::NavData> nav_now;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    nav_now = nav_snapshot;
+    if (!epoch.missing.empty() || epoch.release != Release::kComplete) {
+      std::string missing;
+      for (const std::string& m : epoch.missing) {
+        if (!missing.empty()) missing += ',';
+        missing += m;
+      }
+      if (!epoch.missing.empty()) ++stats.epochs_incomplete;
+      EventLocked("epoch " + WeekTow(epoch.time) +
+                  " release=" + std::string(ToString(epoch.release)) + " agents=" +
+                  std::to_string(inputs.size()) + " missing=" + (missing.empty() ? "-" : missing));
+    }
+    if (nav_now->NumEphemerides() == 0 && !warned_no_nav) {
+      warned_no_nav = true;
+      EventLocked("epoch " + WeekTow(epoch.time) +
+                  " solved without navigation data (none received yet): no fixes");
+    }
+  }
+
+  std::vector<collab::ReceiverEpochResult> results;
+  try {
+    results = solve(inputs, *nav_now);
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.solve_failures;
+    EventLocked("epoch " + WeekTow(epoch.time) + " solve failed: " + OneLine(e.what()));
+    FlushLocked();
+    return;
+  }
+  if (results.size() != inputs.size()) {
+    std::lock_guard<std::mutex> lock(mutex);
+    ++stats.solve_failures;
+    EventLocked("epoch " + WeekTow(epoch.time) +
+                " solve failed: " + std::to_string(results.size()) + " results for " +
+                std::to_string(inputs.size()) + " inputs");
+    FlushLocked();
+    return;
+  }
+
+  std::string rows;
+  std::vector<std::string> failures;
+  std::uint64_t published = 0;
+  std::vector<std::pair<double, double>> latencies;  // from reception, from source
+  for (std::size_t j = 0; j < results.size(); ++j) {
+    const collab::ReceiverEpochResult& r = results[j];
+    const Arrival& a = epoch.arrivals[j];
+    for (const std::string_view method : dds::kSolutionMethods) {
+      const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r, method);
+      std::string error = m.error;
+      if (error.empty()) error = solution_writer->Write(m.value);
+      const double written_s = UtcNow_s();
+      if (!error.empty()) {
+        failures.push_back(r.id + " " + std::string(method) + ": " + error);
+        continue;
+      }
+      ++published;
+      const msg::Solution& s = m.value;
+      char line[512];
+      std::string coords = ",,,,,";
+      if (s.has_position()) {
+        const Eigen::Vector3d p(s.pos_ecef_m()[0], s.pos_ecef_m()[1], s.pos_ecef_m()[2]);
+        const gnss::Geodetic g = gnss::GeodeticFromEcef(p);
+        std::snprintf(line,
+                      sizeof line,
+                      "%.4f,%.4f,%.4f,%.9f,%.9f,%.4f",
+                      p.x(),
+                      p.y(),
+                      p.z(),
+                      g.lat_rad * gnss::kRadToDeg,
+                      g.lon_rad * gnss::kRadToDeg,
+                      g.height_m);
+        coords = line;
+      }
+      std::string helpers;
+      for (const auto& h : s.helpers()) {
+        if (!helpers.empty()) helpers += ';';
+        helpers += h.to_string();
+      }
+      const std::string error_m =
+          s.has_predicted_error() ? Num(s.predicted_error_m()) : std::string();
+      std::snprintf(line,
+                    sizeof line,
+                    "%s,%d,%.3f,%s,%d,%s,%s,%s,%s,%s,%s,%s,%.6f\n",
+                    r.id.c_str(),
+                    r.rx_time.Week(),
+                    r.rx_time.Tow_s(),
+                    std::string(method).c_str(),
+                    s.has_position() ? 1 : 0,
+                    coords.c_str(),
+                    std::string(aiding::ToString(static_cast<aiding::ErrorClass>(
+                                    std::min<int>(s.predicted_class(), 2))))
+                        .c_str(),
+                    error_m.c_str(),
+                    s.spp_status().c_str(),
+                    s.collab_status().c_str(),
+                    helpers.c_str(),
+                    std::string(ToString(epoch.release)).c_str(),
+                    written_s - a.reception_time_s);
+      rows += line;
+    }
+    const double done_s = UtcNow_s();
+    latencies.emplace_back(done_s - a.reception_time_s, done_s - a.source_time_s);
+  }
+
+  std::lock_guard<std::mutex> lock(mutex);
+  ++stats.epochs_processed;
+  stats.agent_epochs += results.size();
+  stats.solutions_published += published;
+  stats.solution_write_failures += failures.size();
+  for (const auto& [from_reception_s, from_source_s] : latencies) {
+    stats.latency_from_reception.Add(from_reception_s);
+    stats.latency_from_source.Add(from_source_s);
+  }
+  for (const std::string& f : failures) EventLocked("solution not published: " + OneLine(f));
+  log << rows;
+  FlushLocked();  // per epoch
+}
+
+LiveServer::LiveServer(std::unique_ptr<State> state) : state_(std::move(state)) {}
+LiveServer::~LiveServer() = default;
+
+std::string LiveServer::log_path() const { return state_->log_path; }
+std::string LiveServer::events_path() const { return state_->events_path; }
+
+dds::Result<std::unique_ptr<LiveServer>> LiveServer::Create(const LiveServerOptions& options,
+                                                            gnss::NavData file_nav,
+                                                            SolveFunction solve) {
+  dds::Result<std::unique_ptr<LiveServer>> out;
+  out.error = options.Validate();
+  if (!out.ok()) return out;
+  if (!solve) {
+    out.error = "LiveServer: no solve function";
+    return out;
+  }
+  auto state = std::make_unique<State>(options, std::move(file_nav), std::move(solve));
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) {
+    out.error = "cannot create " + options.out_dir + ": " + ec.message();
+    return out;
+  }
+  state->log_path = (fs::path(options.out_dir) / kLogName).string();
+  state->events_path = (fs::path(options.out_dir) / kEventsName).string();
+  state->log.open(state->log_path, std::ios::trunc);
+  if (!state->log) {
+    out.error = "cannot write " + state->log_path;
+    return out;
+  }
+  state->events.open(state->events_path, std::ios::trunc);
+  if (!state->events) {
+    out.error = "cannot write " + state->events_path;
+    return out;
+  }
+  state->log << "agent,week,tow_s,method,has_position,x_m,y_m,z_m,lat_deg,lon_deg,height_m,"
+                "class,predicted_error_m,spp_status,collab_status,helpers,release,latency_s\n";
+  state->log.flush();
+
+  auto participant = dds::Participant::Create(options.participant);
+  if (!participant.ok()) {
+    out.error = participant.error;
+    return out;
+  }
+  state->participant = std::move(participant.value);
+  auto raw = state->participant->CreateReader<msg::RawEpoch>();
+  auto nav = state->participant->CreateReader<msg::NavData>();
+  auto solutions = state->participant->CreateWriter<msg::Solution>();
+  auto status = state->participant->CreateWriter<msg::ServerStatus>();
+  for (const std::string* e : {&raw.error, &nav.error, &solutions.error, &status.error}) {
+    if (!e->empty()) {
+      out.error = *e;
+      return out;
+    }
+  }
+  state->raw_reader = std::move(raw.value);
+  state->nav_reader = std::move(nav.value);
+  state->solution_writer = std::move(solutions.value);
+  state->status_writer = std::move(status.value);
+  const gnss::NavData& files = *state->nav.merged();
+  state->Event("started server=" + options.server_id +
+               " domain=" + std::to_string(options.participant.domain_id) +
+               " transport=" + std::string(dds::ToString(options.participant.transport)) +
+               " expect_agents=" + std::to_string(options.assembler.expected_agents) +
+               " wait_s=" + Num(options.assembler.wait_s) +
+               " same_epoch_s=" + Num(options.assembler.same_epoch_s) +
+               " file_ephemerides=" + std::to_string(files.NumEphemerides()));
+  {
+    std::lock_guard<std::mutex> lock(state->mutex);
+    state->FlushLocked();
+  }
+  out.value.reset(new LiveServer(std::move(state)));
+  return out;
+}
+
+ServerSummary LiveServer::Run(const std::atomic<bool>& stop) {
+  State& s = *state_;
+  std::thread worker([&s] { s.Worker(); });
+  double next_status_s = 0.0;  // at once: a dashboard sees the server as soon as it runs
+  double last_sample_s = s.Uptime_s();
+  StopReason why = StopReason::kRequested;
+  for (;;) {
+    if (stop.load()) break;
+    double now_s = s.Uptime_s();
+    double wait_s = s.options.poll_s;
+    if (const auto d = s.assembler.NextDeadline_s()) wait_s = std::min(wait_s, *d - now_s);
+    wait_s = std::min(wait_s, next_status_s - now_s);
+    s.raw_reader->WaitForData(std::max(wait_s, 0.0));
+    s.TakeNav();
+    // Always taken, data or not: the agents lost come with it.
+    const std::size_t taken = s.TakeRaw();
+    now_s = s.Uptime_s();
+    if (taken > 0) last_sample_s = now_s;
+    s.Enqueue(s.assembler.Poll(now_s));
+    if (now_s >= next_status_s) {
+      s.PublishStatus();
+      next_status_s = now_s + s.options.status_period_s;
+    }
+    {
+      std::lock_guard<std::mutex> lock(s.mutex);
+      s.FlushLocked();
+    }
+    if (s.options.exit_when_idle_s > 0.0 && now_s - last_sample_s >= s.options.exit_when_idle_s &&
+        s.assembler.pending_epochs() == 0) {
+      std::lock_guard<std::mutex> lock(s.queue_mutex);
+      if (s.queue.empty() && !s.worker_busy) {
+        why = StopReason::kIdle;
+        break;
+      }
+    }
+  }
+
+  // Finish: the open epochs too, then the worker's queue; a last status; the logs closed.
+  s.Enqueue(s.assembler.Flush());
+  {
+    std::lock_guard<std::mutex> lock(s.queue_mutex);
+    s.intake_done = true;
+  }
+  s.queue_cv.notify_one();
+  worker.join();
+  s.PublishStatus();
+
+  ServerSummary summary;
+  summary.uptime_s = s.Uptime_s();
+  summary.stop = why;
+  summary.agents_seen = s.assembler.agents_seen();
+  std::lock_guard<std::mutex> lock(s.mutex);
+  s.EventLocked("stopped reason=" + std::string(ToString(why)) +
+                " epochs=" + std::to_string(s.stats.epochs_processed) +
+                " solutions=" + std::to_string(s.stats.solutions_published));
+  s.EventLocked("counts " + s.stats.CountsLine() + ", agents seen " +
+                std::to_string(summary.agents_seen) + ", lost " +
+                std::to_string(s.stats.agents_lost));
+  s.FlushLocked();
+  s.log.close();
+  s.events.close();
+  summary.stats = s.stats;
+  summary.log_error = s.log_error;
+  return summary;
+}
+
+}  // namespace canyon::server

@@ -1,0 +1,255 @@
+// The live server's loop (canyon::server::LiveServer) in this process, with a stand-in solver
+// that records what it is given: agents on participants of their own publish over the loopback
+// transport (Fast DDS's in-process shortcut off). An agent whose participant goes away is
+// reported lost and no longer waited for; epochs reach the solver in time order with their
+// agents in id order; a solver that throws costs its epoch only; the options' checks; ids in
+// the logs. A few seconds.
+#include "canyon/server/live_server.h"
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "../dds/dds_test_support.h"
+#include "run_command.h"
+
+namespace canyon::server {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using dds::testing::SyntheticRawEpoch;
+using dds::testing::TestDomainId;
+using dds::testing::TestEpochTime;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// What the stand-in solver was given, epoch by epoch.
+struct SolveLog {
+  std::mutex mutex;
+  std::vector<std::vector<std::string>> agents;  // ids of each call
+  std::vector<gnss::GpsTime> times;              // the first input's time tag of each call
+  int throw_at_call = -1;                        // this call throws
+
+  SolveFunction Function() {
+    return [this](std::span<const collab::ReceiverEpochInput> inputs, const gnss::NavData&) {
+      std::lock_guard<std::mutex> lock(mutex);
+      std::vector<std::string> ids;
+      std::vector<collab::ReceiverEpochResult> out;
+      for (const collab::ReceiverEpochInput& in : inputs) {
+        ids.push_back(in.id);
+        collab::ReceiverEpochResult r;
+        r.id = in.id;
+        r.rx_time = in.rx_time;
+        out.push_back(r);
+      }
+      agents.push_back(ids);
+      times.push_back(inputs.front().rx_time);
+      if (static_cast<int>(agents.size()) - 1 == throw_at_call) {
+        throw std::runtime_error("stand-in solver failure");
+      }
+      return out;
+    };
+  }
+  std::size_t calls() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return agents.size();
+  }
+};
+
+// An agent: a participant of its own (its liveliness is its own) with a raw writer.
+struct FakeAgent {
+  std::unique_ptr<dds::Participant> participant;
+  std::unique_ptr<dds::Writer<msg::RawEpoch>> writer;
+  std::string id;
+
+  FakeAgent(const std::string& agent_id, int domain) : id(agent_id) {
+    dds::ParticipantOptions o;
+    o.domain_id = domain;
+    o.name = "fake-agent-" + agent_id;
+    auto p = dds::Participant::Create(o);
+    EXPECT_TRUE(p.ok()) << p.error;
+    participant = std::move(p.value);
+    auto w = participant->CreateWriter<msg::RawEpoch>();
+    EXPECT_TRUE(w.ok()) << w.error;
+    writer = std::move(w.value);
+  }
+  // Epoch k: TestEpochTime() + k seconds.
+  std::string Publish(int k) {
+    msg::RawEpoch m = SyntheticRawEpoch(id, 12, static_cast<std::uint64_t>(k));
+    m.rx_time(dds::ToMessage(TestEpochTime() + static_cast<double>(k)));
+    return writer->Write(m);
+  }
+};
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("canyon-live-server-" + std::to_string(getpid()) + "-" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+LiveServerOptions Options(const fs::path& out, int expected, double wait_s) {
+  LiveServerOptions o;
+  o.participant.domain_id = TestDomainId();
+  o.participant.name = "canyon-server-test";
+  o.out_dir = out.string();
+  o.assembler.expected_agents = expected;
+  o.assembler.wait_s = wait_s;
+  o.quiet = true;
+  return o;
+}
+
+// Runs the server on a thread until Stop().
+struct RunningServer {
+  std::unique_ptr<LiveServer> server;
+  std::atomic<bool> stop{false};
+  ServerSummary summary;
+  std::thread thread;
+
+  explicit RunningServer(std::unique_ptr<LiveServer> s) : server(std::move(s)) {
+    thread = std::thread([this] { summary = server->Run(stop); });
+  }
+  ~RunningServer() {
+    if (thread.joinable()) Stop();
+  }
+  void Stop() {
+    stop = true;
+    thread.join();
+  }
+};
+
+bool WaitFor(double timeout_s, const std::function<bool()>& done) {
+  const Clock::time_point t0 = Clock::now();
+  while (!done()) {
+    if (SecondsSince(t0) > timeout_s) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+class LiveServerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { dds::SetIntraprocessDelivery(false); }
+};
+
+TEST_F(LiveServerTest, ALostAgentIsLoggedAndNoLongerWaitedFor) {
+  const fs::path out = TempDir("lost");
+  SolveLog log;
+  // A long wait: epochs must be released because they are complete, not at their deadline.
+  auto created = LiveServer::Create(Options(out, 2, 10.0), {}, log.Function());
+  ASSERT_TRUE(created.ok()) << created.error;
+  RunningServer running(std::move(created.value));
+
+  FakeAgent a("AGENT-A", TestDomainId());
+  auto b = std::make_unique<FakeAgent>("AGENT-B", TestDomainId());
+  ASSERT_TRUE(a.writer->WaitForReaders(1, 10.0));
+  ASSERT_TRUE(b->writer->WaitForReaders(1, 10.0));
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(b->Publish(k), "");  // B first: the solver still gets them in id order
+    ASSERT_EQ(a.Publish(k), "");
+    ASSERT_TRUE(WaitFor(5.0, [&] { return log.calls() == static_cast<std::size_t>(k + 1); }))
+        << "epoch " << k;
+  }
+  b.reset();  // B's participant leaves: its writer's liveliness is lost
+  const Clock::time_point lost0 = Clock::now();
+  ASSERT_EQ(a.Publish(3), "");
+  ASSERT_TRUE(WaitFor(5.0, [&] { return log.calls() == 4; }));
+  const double released_after_s = SecondsSince(lost0);
+  EXPECT_LT(released_after_s, 2.5);  // the liveliness lease at most, far below the 10 s wait
+  ASSERT_EQ(a.Publish(4), "");
+  ASSERT_TRUE(WaitFor(5.0, [&] { return log.calls() == 5; }));
+  running.Stop();
+
+  {
+    std::lock_guard<std::mutex> lock(log.mutex);
+    const std::vector<std::string> both = {"AGENT-A", "AGENT-B"}, one = {"AGENT-A"};
+    for (int k = 0; k < 5; ++k) {
+      EXPECT_EQ(log.agents[k], k < 3 ? both : one) << k;
+      EXPECT_EQ(log.times[k], TestEpochTime() + static_cast<double>(k)) << k;
+    }
+  }
+  const ServerStats& s = running.summary.stats;
+  EXPECT_EQ(s.agents_lost, 1u);
+  EXPECT_EQ(s.agents_joined, 2u);
+  EXPECT_EQ(s.epochs_processed, 5u);
+  EXPECT_EQ(s.raw_accepted, 8u);
+  EXPECT_EQ(s.solutions_published, 8u * 6u);
+  EXPECT_EQ(s.solution_write_failures, 0u);
+  EXPECT_EQ(running.summary.agents_seen, 2u);
+  const std::string events = testing::ReadWholeFile(out / "server-events.log");
+  EXPECT_NE(events.find(" lost AGENT-B alive=1"), std::string::npos) << events;
+  EXPECT_EQ(events.find("release=deadline"), std::string::npos) << events;
+  std::printf("lost agent: the next epoch released %.3f s after its participant left\n",
+              released_after_s);
+  fs::remove_all(out);
+}
+
+TEST_F(LiveServerTest, ASolverThatThrowsCostsItsEpochOnly) {
+  const fs::path out = TempDir("throw");
+  SolveLog log;
+  log.throw_at_call = 1;
+  auto created = LiveServer::Create(Options(out, 1, 0.2), {}, log.Function());
+  ASSERT_TRUE(created.ok()) << created.error;
+  RunningServer running(std::move(created.value));
+  FakeAgent a("RX1", TestDomainId());
+  ASSERT_TRUE(a.writer->WaitForReaders(1, 10.0));
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(a.Publish(k), "");
+    ASSERT_TRUE(WaitFor(5.0, [&] { return log.calls() == static_cast<std::size_t>(k + 1); }));
+  }
+  running.Stop();
+  const ServerStats& s = running.summary.stats;
+  EXPECT_EQ(s.solve_failures, 1u);
+  EXPECT_EQ(s.epochs_processed, 2u);
+  EXPECT_EQ(s.solutions_published, 2u * 6u);
+  const std::string events = testing::ReadWholeFile(out / "server-events.log");
+  EXPECT_NE(events.find("epoch 2108:270001.000 solve failed: stand-in solver failure"),
+            std::string::npos)
+      << events;
+  // Solved without navigation data: said once.
+  EXPECT_NE(events.find("solved without navigation data"), std::string::npos);
+  const auto rows = testing::CsvRows(out / "server-log.csv");
+  EXPECT_EQ(rows.size(), 1u + 2u * 6u);
+  fs::remove_all(out);
+}
+
+TEST_F(LiveServerTest, OptionsAreChecked) {
+  EXPECT_EQ(LiveServerOptions{}.Validate(), "");
+  LiveServerOptions o;
+  o.poll_s = 0.5;
+  EXPECT_EQ(o.Validate(), "LiveServerOptions::poll_s = 0.5, must be in (0, 0.1] s");
+  o = {};
+  o.server_id = "../x";
+  EXPECT_NE(o.Validate().find("LiveServerOptions::server_id"), std::string::npos);
+  o = {};
+  o.exit_when_idle_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(o.Validate().find("exit_when_idle_s = nan"), std::string::npos);
+  o = {};
+  o.assembler.wait_s = -1;
+  EXPECT_NE(o.Validate().find("AssemblerOptions::wait_s"), std::string::npos);
+  EXPECT_FALSE(LiveServer::Create(o, {}, [](auto, const auto&) {
+                 return std::vector<collab::ReceiverEpochResult>{};
+               }).ok());
+  EXPECT_EQ(LiveServer::Create(LiveServerOptions{}, {}, nullptr).error,
+            "LiveServer: no solve function");
+}
+
+TEST_F(LiveServerTest, IdsArePrintedHarmlessly) {
+  EXPECT_EQ(PrintableId("RX1"), "RX1");
+  EXPECT_EQ(PrintableId(""), "''");
+  EXPECT_EQ(PrintableId("a b\nc"), "a\\x20b\\x0ac");
+  EXPECT_EQ(PrintableId(std::string(81, 'x')), std::string(80, 'x') + "...(81 characters)");
+}
+
+}  // namespace
+}  // namespace canyon::server
