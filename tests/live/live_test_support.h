@@ -21,6 +21,7 @@
 #include "../dds/dds_test_support.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
+#include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
 
@@ -49,21 +50,7 @@ struct Background {
   static Background Start(const std::vector<std::string>& args, const std::string& log_path) {
     Background b;
     b.log = log_path;
-    std::vector<std::string> all = {CanyonBinary()};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : all) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    const int fd = open(log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    b.pid = fork();
-    if (b.pid == 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-      for (int i = 3; i < 1024; ++i) close(i);  // not the test's DDS sockets or locks
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-    close(fd);
+    b.pid = SpawnCanyon(args, log_path);
     return b;
   }
   bool Poll() {

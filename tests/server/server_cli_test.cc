@@ -36,6 +36,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/solution_io.h"
+#include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"
 
@@ -45,6 +46,7 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using testing::Canyon;
+using testing::SpawnCanyon;
 using testing::CanyonBinary;
 using testing::Quoted;
 using testing::ReadWholeFile;
@@ -83,24 +85,7 @@ const fs::path& RunDir() {
 
 // The canyon binary with `args` as a child process, stdout and stderr into `log`.
 pid_t Spawn(const std::vector<std::string>& args, const fs::path& log) {
-  std::vector<std::string> argv_s = {CanyonBinary()};
-  argv_s.insert(argv_s.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& s : argv_s) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd >= 0) {
-      dup2(fd, 1);
-      dup2(fd, 2);
-    }
-    // Not the parent's descriptors (Fast DDS opens sockets without close-on-exec).
-    for (int i = 3; i < 1024; ++i) close(i);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
+  return SpawnCanyon(args, log.string());
 }
 
 // The child's exit code (128 + signal if killed), or -1 if it is still running after timeout_s.
