@@ -225,7 +225,7 @@ int PrepareWork(const Args& a, Work& w) {
   auto scenario =
       scenarios::LoadScenarioFile((fs::path(CANYON_SCENARIO_DIR) / "five-receivers.yaml").string());
   if (!scenario.ok()) return 65;
-  w.options = tools::RunCollabOptions(
+  w.options = collab::CollabOptions::ForSystems(
       {true, true, false, false, false, false, false},  // the scenario's GPS + GLONASS
       2);
   if (a.work == "spp") {
@@ -238,7 +238,7 @@ int PrepareWork(const Args& a, Work& w) {
   auto p = scenarios::PrepareScenario(scenario.value, ro);
   if (!p.ok()) return 65;
   w.prepared = std::move(p.value);
-  w.options = tools::RunCollabOptions(w.prepared->options.systems, 2);
+  w.options = collab::CollabOptions::ForSystems(w.prepared->options.systems, 2);
   auto map = tools::ReadErrorMapFolder(a.run_dir);
   if (!map.ok()) return 65;
   w.map = std::move(map.value);

@@ -188,6 +188,16 @@ std::string CollabOptions::Validate() const {
   return "";
 }
 
+CollabOptions CollabOptions::ForSystems(const std::array<bool, gnss::kNumConstellations>& systems,
+                                        int threads) {
+  CollabOptions o;
+  o.aided.spp.systems = systems;
+  o.ls.systems = systems;
+  o.dd.systems = systems;
+  o.aided.sdm.grid.threads = threads;
+  return o;
+}
+
 CollaborativeSolver::CollaborativeSolver(const raytrace::Scene& scene,
                                          const aiding::ErrorMap& map,
                                          const CollabOptions& options)

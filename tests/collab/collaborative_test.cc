@@ -80,12 +80,7 @@ const FiveReceivers& Shared() {
 }
 
 CollabOptions Options(const FiveReceivers& f) {
-  CollabOptions o;
-  o.aided.spp.systems = f.p.options.systems;
-  o.ls.systems = f.p.options.systems;
-  o.dd.systems = f.p.options.systems;
-  o.aided.sdm.grid.threads = 2;
-  return o;
+  return CollabOptions::ForSystems(f.p.options.systems, 2);
 }
 
 // The inputs of epoch k: every receiver's code measurements; `modify` may change them.

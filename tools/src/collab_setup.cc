@@ -9,16 +9,6 @@
 
 namespace canyon::tools {
 
-collab::CollabOptions RunCollabOptions(const std::array<bool, gnss::kNumConstellations>& systems,
-                                       int threads) {
-  collab::CollabOptions co;
-  co.aided.spp.systems = systems;
-  co.ls.systems = systems;
-  co.dd.systems = systems;
-  co.aided.sdm.grid.threads = threads;
-  return co;
-}
-
 int ChooseScene(const scenarios::PreparedScenario& p,
                 const std::optional<aiding::ErrorMap>& given_map,
                 const std::string& map_dir,

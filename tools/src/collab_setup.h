@@ -1,5 +1,5 @@
-// What `canyon run` and `canyon server` share to solve alike (docs/live.md): the options of
-// collab::CollaborativeSolver, and the scene its 3D-aided methods trace in (the city's, or an
+// What `canyon run` and `canyon server` share to solve alike (docs/live.md), besides
+// collab::CollabOptions::ForSystems: the scene its 3D-aided methods trace in (the city's, or an
 // empty one under an open sky). The error map they share is run_errormap.h's.
 #pragma once
 
@@ -16,12 +16,6 @@
 #include "canyon/scenarios/runner.h"
 
 namespace canyon::tools {
-
-// The collaborative solver's options of `canyon run`: CollabOptions' defaults with `systems`
-// (the scenario's constellations) for the WLS-FDE fix, the LS and the double differences, and
-// `threads` for shadow matching's grid (0: the hardware's; results do not depend on it).
-collab::CollabOptions RunCollabOptions(const std::array<bool, gnss::kNumConstellations>& systems,
-                                       int threads);
 
 // The scene the 3D-aided methods trace in: the city's, or an empty one under an open sky (at
 // the given map's origin, else OpenSkyOrigin).

@@ -480,7 +480,8 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
 
   // 5. Every epoch of every receiver, all methods at once.
   // The options canyon server solves with too (collab_setup.h).
-  const collab::CollabOptions co = RunCollabOptions(p.options.systems, a.threads);
+  const collab::CollabOptions co =
+      collab::CollabOptions::ForSystems(p.options.systems, a.threads);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;

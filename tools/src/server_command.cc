@@ -230,7 +230,7 @@ int RunServer(const ServerCliArgs& a) {
       a.scenario_path.empty() ? LoadModelCity(a, cmd, city) : LoadScenarioCity(a, cmd, city);
   if (rc != kExitOk) return rc;
 
-  const collab::CollabOptions co = RunCollabOptions(city.systems, a.threads);
+  const collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;

@@ -26,6 +26,7 @@
 // the same solutions. Frames and units: ECEF metres unless named otherwise.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <map>
 #include <optional>
@@ -118,6 +119,12 @@ struct CollabOptions {
 
   // "" or the first invalid member, e.g. "CollabOptions::max_helpers = 0, must be >= 1".
   std::string Validate() const;
+
+  // The defaults with `systems` (the constellations used) for the WLS-FDE fix, the LS and the
+  // double differences, and `threads` for shadow matching's grid (0: the hardware's; results
+  // do not depend on it): what `canyon run`, `canyon server` and the tests solve with.
+  static CollabOptions ForSystems(const std::array<bool, gnss::kNumConstellations>& systems,
+                                  int threads);
 };
 
 enum class CollabStatus {
