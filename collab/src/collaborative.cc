@@ -180,6 +180,9 @@ std::string CollabOptions::Validate() const {
     return "CollabOptions::dd_match_radius_m = " + Fixed(dd_match_radius_m, 3) +
            ", must be in (0, 1000]";
   }
+  if (!(static_memory_s > 0 && std::isfinite(static_memory_s))) {
+    return "CollabOptions::static_memory_s = " + Fixed(static_memory_s, 3) + ", must be > 0";
+  }
   if (!(dd_match.sigma_m > 0 && dd_match.truncation > 0 && dd_match.nlos_cost >= 0 &&
         dd_match.tie >= 0 && dd_match.min_satellites >= 2)) {
     return "CollabOptions::dd_match: need sigma_m > 0, truncation > 0, nlos_cost >= 0, "
@@ -339,6 +342,22 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
           HelperFix(receivers[i], out[i].aided.initial, nav, out[i].helper_fix_exclusions);
     }
   }
+  // A static helper's position: the decayed mean of its helper fixes so far.
+  std::vector<std::optional<Eigen::Vector3d>> static_helper_enu(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!out[i].helper_fix || !options_.static_receivers.count(out[i].id)) continue;
+    StaticHelper& h = static_helper_[out[i].id];
+    if (h.weight > 0) {
+      const double decay =
+          std::exp(-std::max(0.0, out[i].rx_time - h.last) / options_.static_memory_s);
+      h.sum_enu *= decay;
+      h.weight *= decay;
+    }
+    h.sum_enu += aided_.matcher().frame().EnuFromEcef(out[i].helper_fix->rx_pos_ecef);
+    h.weight += 1.0;
+    h.last = out[i].rx_time;
+    static_helper_enu[i] = h.sum_enu / h.weight;
+  }
   const auto helps = [&](const ReceiverEpochResult& r) { return r.helper_fix.has_value(); };
   const auto helped = [&](const ReceiverEpochResult& r) {
     return r.predicted_class == aiding::ErrorClass::kBad ||
@@ -346,12 +365,17 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
   };
   for (std::size_t b = 0; b < n; ++b) {
     ReceiverEpochResult& r = out[b];
-    CollabSolution& s = r.cp_3dma;
     if (r.sdm_pos_ecef) {
-      s.status = CollabStatus::kOwn;
-      s.pos_ecef = *r.sdm_pos_ecef;
+      r.cp_3dma.status = CollabStatus::kOwn;
+      r.cp_3dma.pos_ecef = *r.sdm_pos_ecef;
     }
-    if (!helped(r) || !r.sdm_pos_ecef) continue;
+    // A static receiver's match runs in every epoch it has helpers, corrected or not, so that
+    // its memory holds the epochs before the one in which it is to be corrected.
+    const bool feed_only = !helped(r);
+    const bool is_static = options_.dd_shadow_matching && options_.static_receivers.count(r.id);
+    if (!r.sdm_pos_ecef || (feed_only && !is_static)) continue;
+    CollabSolution scratch;
+    CollabSolution& s = feed_only ? scratch : r.cp_3dma;
     std::vector<std::size_t> candidates;
     for (std::size_t h = 0; h < n; ++h) {
       if (h != b && helps(out[h])) candidates.push_back(h);
@@ -367,7 +391,9 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       // The fix, at the city's ground height (the SDM position's): a helper's height is the
       // worst of its coordinates, and it enters every single difference.
       const aiding::ShadowMatcher& m = aided_.matcher();
-      Eigen::Vector3d enu = m.frame().EnuFromEcef(out[h].helper_fix->rx_pos_ecef);
+      Eigen::Vector3d enu = static_helper_enu[h]
+                                ? *static_helper_enu[h]
+                                : m.frame().EnuFromEcef(out[h].helper_fix->rx_pos_ecef);
       enu.z() = m.CandidateUp(enu.z());
       return m.frame().EcefFromEnu(enu);
     };
@@ -387,9 +413,17 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
         s.helpers.push_back(std::move(c));
       }
       aiding::ShadowMatcher& matcher = aided_.matcher();
-      const Eigen::Vector3d centre_enu = matcher.frame().EnuFromEcef(*r.sdm_pos_ecef);
+      const Eigen::Vector3d sdm_enu = matcher.frame().EnuFromEcef(*r.sdm_pos_ecef);
+      StaticCostMemory* memory = nullptr;
+      if (options_.static_receivers.count(r.id)) {
+        memory = &static_memory_
+                      .try_emplace(r.id, dd_grid_.options().spacing_m, options_.static_memory_s)
+                      .first->second;
+      }
+      const Eigen::Vector2d centre_en =
+          memory ? memory->Centre(sdm_enu.head<2>()) : Eigen::Vector2d(sdm_enu.head<2>());
       const std::vector<aiding::Candidate> lattice =
-          dd_grid_.Around(centre_enu.head<2>(), matcher.CandidateUp(centre_enu.z()));
+          dd_grid_.Around(centre_en, matcher.CandidateUp(sdm_enu.z()));
       // Layer one's FDE of the rover only (its skymask exclusion is what the search replaces).
       const std::set<gnss::SatId> fde_excluded(r.aided.initial.excluded.begin(),
                                                r.aided.initial.excluded.end());
@@ -401,6 +435,16 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
                                   *r.sdm_pos_ecef};
       s.dd_match = DdShadowMatch(lattice, matcher.frame(), r.aided.satellites, rover, helpers,
                                  nav, options_.dd_match);
+      if (memory && s.dd_match.matched) {
+        const std::vector<double> average =
+            memory->Update(lattice, s.dd_match.candidate_cost, r.rx_time);
+        const CostEstimate e = EstimateFromCosts(lattice, average, options_.dd_match.tie);
+        s.dd_match.pos_enu = e.pos_enu;
+        s.dd_match.pos_ecef = matcher.frame().EcefFromEnu(e.pos_enu);
+        s.dd_match.best_cost = e.best_cost;
+        s.dd_match.num_best = e.num_best;
+        s.dd_match.memory_epochs = memory->epochs();
+      }
       for (const auto& [h, sat] : s.dd_match.helper_excluded) {
         s.helpers[h].dd_excluded.push_back(sat);
       }

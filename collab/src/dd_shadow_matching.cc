@@ -2,6 +2,7 @@
 #include "canyon/collab/dd_shadow_matching.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -252,22 +253,82 @@ DdMatchResult DdShadowMatch(std::span<const aiding::Candidate> candidates,
     }
     cost[i] = total - options.cn0_weight * aiding::CandidateScore(*c.skymask, satellites, 0.0);
   }
+  const CostEstimate estimate = EstimateFromCosts(candidates, cost, options.tie);
+  result.matched = true;
+  result.best_cost = estimate.best_cost;
+  result.num_best = estimate.num_best;
+  result.pos_enu = estimate.pos_enu;
+  result.pos_ecef = frame.EcefFromEnu(result.pos_enu);
+  result.candidate_cost = std::move(cost);
+  return result;
+}
+
+CostEstimate EstimateFromCosts(std::span<const aiding::Candidate> candidates,
+                               std::span<const double> cost,
+                               double tie) {
+  assert(candidates.size() == cost.size() && !cost.empty());
+  CostEstimate out;
   double best = std::numeric_limits<double>::infinity();
   for (const double x : cost) best = std::min(best, x);
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   double weights = 0.0;
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (cost[i] > best + options.tie) continue;
+    if (cost[i] > best + tie) continue;
     const double w = std::exp(-(cost[i] - best));
     sum += w * candidates[i].pos_enu;
     weights += w;
-    ++result.num_best;
+    ++out.num_best;
   }
-  result.matched = true;
-  result.best_cost = best;
-  result.pos_enu = sum / weights;
-  result.pos_ecef = frame.EcefFromEnu(result.pos_enu);
-  return result;
+  out.best_cost = best;
+  out.pos_enu = sum / weights;
+  return out;
+}
+
+StaticCostMemory::StaticCostMemory(double spacing_m, double time_constant_s)
+    : spacing_m_(spacing_m), time_constant_s_(time_constant_s) {
+  assert(spacing_m > 0 && time_constant_s > 0);
+}
+
+Eigen::Vector2d StaticCostMemory::Centre(const Eigen::Vector2d& sdm_en) {
+  centre_sum_en_ += sdm_en;
+  ++centre_count_;
+  return centre_sum_en_ / centre_count_;
+}
+
+std::int64_t StaticCostMemory::Key(const Eigen::Vector3d& pos_enu) const {
+  // Lattice indices (CandidateGrid's points are integer multiples of the spacing).
+  const auto i = static_cast<std::int64_t>(std::llround(pos_enu.x() / spacing_m_));
+  const auto j = static_cast<std::int64_t>(std::llround(pos_enu.y() / spacing_m_));
+  return (i << 32) ^ (j & 0xffffffff);
+}
+
+std::vector<double> StaticCostMemory::Update(std::span<const aiding::Candidate> candidates,
+                                             std::span<const double> cost,
+                                             const gnss::GpsTime& t) {
+  assert(candidates.size() == cost.size());
+  std::vector<double> average(cost.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    Point& p = points_[Key(candidates[i].pos_enu)];
+    if (p.weight > 0) {
+      const double decay = std::exp(-std::max(0.0, t - p.last) / time_constant_s_);
+      p.sum *= decay;
+      p.weight *= decay;
+    }
+    p.sum += cost[i];
+    p.weight += 1.0;
+    p.last = t;
+    average[i] = p.sum / p.weight;
+  }
+  ++epochs_;
+  // Points left behind by the centre and forgotten: at most a search area's worth is kept
+  // beyond the current one.
+  if (points_.size() > 4 * candidates.size() + 1024) {
+    std::erase_if(points_, [&](const auto& kv) {
+      return std::exp(-std::max(0.0, t - kv.second.last) / time_constant_s_) * kv.second.weight <
+             1e-3;
+    });
+  }
+  return average;
 }
 
 }  // namespace canyon::collab

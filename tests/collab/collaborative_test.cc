@@ -258,15 +258,22 @@ TEST(Collaborative, HelpersAreCheckedAgainstEachOther) {
 // and the distance to the clean run, are printed: losing information moves a deep-canyon
 // receiver by more than the bias does.
 // The medium receivers are corrected too here, so that several receivers take help.
-TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
-  const FiveReceivers& f = Shared();
-  CollabOptions o = Options(f);
+struct BiasedHelperOutcome {
+  int rx1_used = 0, caught_by_fde = 0, caught_by_repair = 0, caught_by_helpers = 0;
+  int rx1_dropped = 0;
+  std::vector<double> same_helpers_m, rx1_dropped_m, to_clean_m;
+};
+
+BiasedHelperOutcome BiasedHelperExperiment(const FiveReceivers& f, CollabOptions o,
+                                           const char* label) {
+  BiasedHelperOutcome out;
   o.medium_helped = true;
   // RX1's two satellites of the highest C/N0 at epoch k (the same in every run).
   std::vector<std::vector<gnss::SatId>> faulty(f.run.receivers.front().obs.epochs.size());
   for (std::size_t k = 0; k < faulty.size(); ++k) {
     std::vector<gnss::CodeMeasurement> m = Inputs(f, k)[0].measurements;
-    ASSERT_GE(m.size(), 2u);
+    EXPECT_GE(m.size(), 2u);
+    if (m.size() < 2) return out;
     std::stable_sort(m.begin(), m.end(), [](const auto& a, const auto& b) {
       return a.cn0_dbhz.value_or(0) > b.cn0_dbhz.value_or(0);
     });
@@ -275,7 +282,7 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   const auto modified = [&](bool bias) {
     std::size_t k = 0;
     return [&, bias, k](std::vector<ReceiverEpochInput>& in) mutable {
-      ASSERT_EQ(in[0].id, "RX1");
+      EXPECT_EQ(in[0].id, "RX1");
       std::vector<gnss::CodeMeasurement>& m = in[0].measurements;
       const std::vector<gnss::SatId>& sats = faulty[k++];
       const auto is_faulty = [&](const gnss::CodeMeasurement& x) {
@@ -305,8 +312,8 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
   const auto horizontal_m = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     return gnss::LocalEnuFrame(gnss::GeodeticFromEcef(a)).EnuFromEcef(b).head<2>().norm();
   };
-  int rx1_used = 0, caught_by_fde = 0, caught_by_repair = 0, caught_by_helpers = 0;
-  int rx1_dropped = 0;
+  auto& [rx1_used, caught_by_fde, caught_by_repair, caught_by_helpers, rx1_dropped,
+         same_helpers_m, rx1_dropped_m, to_clean_m] = out;
   int fde_caught_epochs = 0;  // RX1's own FDE excluded both faulty satellites
   for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
     const std::vector<gnss::SatId>& ex = biased.epochs[k][0].aided.initial.excluded;
@@ -314,7 +321,6 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
       return std::find(ex.begin(), ex.end(), sat) != ex.end();
     });
   }
-  std::vector<double> same_helpers_m, rx1_dropped_m, to_clean_m;
   for (std::size_t k = 0; k < biased.epochs.size(); ++k) {
     const ReceiverEpochResult& rx1 = biased.epochs[k][0];
     std::set<gnss::SatId> rx1_used_sats;  // in the fix it helps from
@@ -364,7 +370,7 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
                   v[v.size() / 2], v[static_cast<std::size_t>(0.95 * (v.size() - 1))], v.back());
     return std::string(buf);
   };
-  std::printf("biased helper RX1 (+50 m on two satellites): its FDE excluded both in %d of "
+  std::printf("%s: biased helper RX1 (+50 m on two satellites): its FDE excluded both in %d of "
               "%zu epochs; corrections of the others:\n"
               "  RX1 used %d times: faulty satellites excluded by its own FDE %d, by the repair "
               "of its fix %d, by the check between helpers %d; RX1 not a helper where it was one "
@@ -372,13 +378,37 @@ TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
               "  against the run without the two measurements, same helpers: %s\n"
               "  against the run without the two measurements, RX1 dropped: %s\n"
               "  against the clean run: %s\n",
-              fde_caught_epochs, biased.epochs.size(), rx1_used, caught_by_fde, caught_by_repair, caught_by_helpers, rx1_dropped,
+              label, fde_caught_epochs, biased.epochs.size(), rx1_used, caught_by_fde, caught_by_repair, caught_by_helpers, rx1_dropped,
               describe(same_helpers_m).c_str(), describe(rx1_dropped_m).c_str(),
               describe(to_clean_m).c_str());
-  ASSERT_GT(rx1_used, 100);
-  ASSERT_GT(same_helpers_m.size(), 100u);
-  EXPECT_GT(caught_by_repair, 0);  // the FDE alone does not catch every one
-  EXPECT_LT(*std::max_element(same_helpers_m.begin(), same_helpers_m.end()), 2.0);
+  return out;
+}
+
+double Max(const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); }
+
+// Epoch by epoch: the bias never enters, and the corrections with the same helpers are those
+// of the run without the two measurements.
+TEST(Collaborative, ABiasedHelperDoesNotDragTheCorrectedReceivers) {
+  const FiveReceivers& f = Shared();
+  const BiasedHelperOutcome b = BiasedHelperExperiment(f, Options(f), "epoch by epoch");
+  ASSERT_GT(b.rx1_used, 100);
+  ASSERT_GT(b.same_helpers_m.size(), 100u);
+  EXPECT_GT(b.caught_by_repair, 0);  // the FDE alone does not catch every one
+  EXPECT_LT(Max(b.same_helpers_m), 2.0);
+}
+
+// The same receivers solved as static (CollabOptions::static_receivers): the estimate no longer
+// jumps between near-equal modes, and the biased helper moves no correction by more than 2 m
+// from the clean run's.
+TEST(Collaborative, ABiasedHelperMovesNoStaticReceiverByMoreThanTwoMetres) {
+  const FiveReceivers& f = Shared();
+  CollabOptions o = Options(f);
+  for (const sim::ReceiverRun& r : f.run.receivers) o.static_receivers.insert(r.id);
+  const BiasedHelperOutcome b = BiasedHelperExperiment(f, o, "static");
+  ASSERT_GT(b.rx1_used, 100);
+  ASSERT_GT(b.to_clean_m.size(), 200u);
+  EXPECT_LT(Max(b.same_helpers_m), 2.0);
+  EXPECT_LT(Max(b.to_clean_m), 2.0);
 }
 
 // The bad receiver with only a medium and another bad one beside it: no helper, so it keeps
@@ -412,6 +442,9 @@ TEST(Collaborative, OptionsNameTheInvalidMember) {
   o = CollabOptions();
   o.helper_agreement_m = -1.0;
   EXPECT_EQ(o.Validate(), "CollabOptions::helper_agreement_m = -1.000, must be > 0");
+  o = CollabOptions();
+  o.static_memory_s = 0.0;
+  EXPECT_EQ(o.Validate(), "CollabOptions::static_memory_s = 0.000, must be > 0");
 }
 
 }  // namespace

@@ -230,6 +230,30 @@ TEST_F(RunCli, ResultsCsvPosFilesReportAndFigures) {
   }
 }
 
+// --static changes CP-3DMA's corrections and nothing else: every other row of results.csv is
+// the run's without it (the same map, taken from that run's folder).
+TEST_F(RunCli, StaticChangesOnlyTheCorrections) {
+  const fs::path dir = root_ / "static";
+  const auto r = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                   Quoted(dir.string()) + " --duration-s 20 --threads 2 " +
+                                   "--static --errormap " + Quoted((root_ / "a").string())));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> base = Lines(ReadWholeFile(root_ / "a" / "results.csv"));
+  const std::vector<std::string> still = Lines(ReadWholeFile(dir / "results.csv"));
+  ASSERT_EQ(base.size(), still.size());
+  int changed = 0;
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    const std::vector<std::string> f = testing::SplitFields(base[i], ',');
+    const bool corrected = f.size() > 1 && f[1] == "cp-3dma" && f[8] != "good";
+    if (!corrected) {
+      EXPECT_EQ(base[i], still[i]);
+    } else {
+      changed += base[i] != still[i];
+    }
+  }
+  EXPECT_GE(changed, 1);  // RX5's at least
+}
+
 TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
   const fs::path root = testing::MakeTempDir("run-cli-map");
   // A coarse map of the receivers' area by `canyon errormap`, one epoch.
@@ -400,7 +424,12 @@ TEST(RunCliErrors, MissingInputsExit66AndBadOptions64) {
   // Forwarded to canyon-city, whose help names every option.
   const auto help = RunCommand(Canyon("run --help"));
   EXPECT_EQ(help.exit_code, 0) << help.err;
-  for (const char* option : {"--out", "--methods", "--threads", "--duration-s", "--errormap"}) {
+  const auto memory = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                        Quoted(dir.string()) + " --static-memory-s 0"));
+  EXPECT_EQ(memory.exit_code, 64) << memory.err;
+  EXPECT_NE(memory.err.find("--static-memory-s"), std::string::npos) << memory.err;
+  for (const char* option : {"--out", "--methods", "--threads", "--duration-s", "--errormap",
+                             "--static", "--static-memory-s"}) {
     EXPECT_NE(help.out.find(option), std::string::npos) << option << "\n" << help.out;
   }
   EXPECT_NE(RunCommand(Canyon("--help")).out.find("run "), std::string::npos);

@@ -480,8 +480,13 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
 
   // 5. Every epoch of every receiver, all methods at once.
   // The options canyon server solves with too (collab_setup.h).
-  const collab::CollabOptions co =
-      collab::CollabOptions::ForSystems(p.options.systems, a.threads);
+  collab::CollabOptions co = collab::CollabOptions::ForSystems(p.options.systems, a.threads);
+  if (a.static_mode) {
+    for (const scenarios::ReceiverSpec& r : p.scenario.receivers) {
+      if (r.position) co.static_receivers.insert(r.id);
+    }
+  }
+  co.static_memory_s = a.static_memory_s;
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
@@ -564,6 +569,15 @@ void RegisterRun(CLI::App& app, CommandRegistry& registry) {
                   args->run.errormap_dir,
                   "a folder written by canyon errormap (errormap.json, errormap.csv): its map "
                   "instead of computing one");
+  sub->add_flag("--static",
+                args->run.static_mode,
+                "the receivers with a static position stand still: CP-3DMA averages their "
+                "costs over time (RTKLIB's static mode)");
+  sub->add_option("--static-memory-s",
+                  args->run.static_memory_s,
+                  "the time constant of that average (s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   sub->add_flag("-q,--quiet", args->run.quiet, "no progress and no summary on stderr");
   sub->final_callback([&registry, args] { registry.Set([args] { return RunRun(*args); }); });
 }

@@ -21,6 +21,10 @@ struct RunArgs {
   int threads = 0;           // 0: the hardware's; the outputs do not depend on it
   double duration_s = 0.0;   // 0: the scenario's span
   std::string errormap_dir;  // "": compute the map
+  // The receivers with a static position in the scenario are solved as standing still
+  // (collab::CollabOptions::static_receivers: CP-3DMA's costs averaged over time).
+  bool static_mode = false;
+  double static_memory_s = 120.0;  // its time constant (CollabOptions::static_memory_s)
   bool quiet = false;
 };
 

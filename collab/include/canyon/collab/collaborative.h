@@ -110,6 +110,14 @@ struct CollabOptions {
   double helper_max_height_error_m = 30.0;
   int helper_repair_max_exclusions = 2;
   DdMatchOptions dd_match;
+  // Receivers known to stand still (ids): their CP-3DMA costs are averaged over time per
+  // lattice point (StaticCostMemory, RTKLIB's static mode for the match), with this time
+  // constant (s); their search area stays around the mean of their SDM positions so far; and
+  // as helpers they stand at the mean of their helper fixes so far (the same exponential
+  // memory), so that one epoch's fix, a few metres off after its FDE, does not move the
+  // receivers they help.
+  std::set<std::string> static_receivers;
+  double static_memory_s = 120.0;
 
   // The class is the map's at the SDM position (the paper), or the worse of the map's at the
   // SDM position and at the WLS-FDE fix (default): a bad receiver's SDM position can land on a
@@ -212,6 +220,13 @@ class CollaborativeSolver {
   gnss::SppSolver helper_wls_;  // the repair of a helper's fix (aided.spp as plain WLS)
   gnss::DoubleDifferenceSolver dd_;
   std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
+  std::map<std::string, StaticCostMemory> static_memory_;  // of options_.static_receivers
+  struct StaticHelper {
+    Eigen::Vector3d sum_enu = Eigen::Vector3d::Zero();
+    double weight = 0.0;
+    gnss::GpsTime last;
+  };
+  std::map<std::string, StaticHelper> static_helper_;  // mesh ENU fixes, decayed sums
 };
 
 }  // namespace canyon::collab

@@ -44,8 +44,10 @@
 // different models, one clock per constellation (common_clock = false).
 #pragma once
 
+#include <cstdint>
 #include <set>
 #include <span>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -99,6 +101,61 @@ struct DdMatchResult {
   // helpers (index into `helpers`).
   std::vector<std::pair<std::size_t, gnss::SatId>> helper_excluded;
   std::vector<std::size_t> helpers_dropped;
+  // The epoch's cost of each candidate (in the order given; empty unless matched), and, for a
+  // static receiver (StaticCostMemory), how many epochs its memory holds (0: none, the
+  // snapshot estimate).
+  std::vector<double> candidate_cost;
+  int memory_epochs = 0;
+};
+
+// The estimate from candidate costs: the mean of the candidates within `tie` of the best,
+// weighted by exp(-(cost - best)). pos_enu is mesh ENU.
+struct CostEstimate {
+  Eigen::Vector3d pos_enu = Eigen::Vector3d::Zero();
+  double best_cost = 0.0;
+  int num_best = 0;
+};
+CostEstimate EstimateFromCosts(std::span<const aiding::Candidate> candidates,
+                               std::span<const double> cost,
+                               double tie);
+
+// The costs of a receiver known to stand still, averaged over time per lattice point: RTKLIB's
+// static positioning mode, for shadow matching. A single epoch of a receiver in a canyon with
+// three satellites in line of sight often has near-equal modes tens of metres apart, and a
+// small change of information (a helper losing two satellites) switches between them; the
+// wrong ones move from epoch to epoch with the satellites' geometry and multipath, the true one
+// stays. Per lattice point (CandidateGrid's, keyed by its indices)
+//   S <- S * exp(-dt / tau) + c_t,   W <- W * exp(-dt / tau) + 1,   average S / W,
+// with dt the time since the point was last scored and tau the memory's time constant; the
+// estimate is EstimateFromCosts over the averages. The search area stays around the mean of the
+// receiver's SDM positions so far (`Centre`), so that successive epochs score the same points.
+class StaticCostMemory {
+ public:
+  StaticCostMemory(double spacing_m, double time_constant_s);
+
+  // Adds an SDM position (mesh ENU) to the centre's mean and returns the mean.
+  Eigen::Vector2d Centre(const Eigen::Vector2d& sdm_en);
+  // Adds the epoch's cost of each candidate at time t and returns their averages (same order).
+  std::vector<double> Update(std::span<const aiding::Candidate> candidates,
+                             std::span<const double> cost,
+                             const gnss::GpsTime& t);
+  int epochs() const { return epochs_; }
+  std::size_t points() const { return points_.size(); }
+
+ private:
+  struct Point {
+    double sum = 0.0;
+    double weight = 0.0;
+    gnss::GpsTime last;
+  };
+  std::int64_t Key(const Eigen::Vector3d& pos_enu) const;
+
+  double spacing_m_;
+  double time_constant_s_;
+  Eigen::Vector2d centre_sum_en_ = Eigen::Vector2d::Zero();
+  int centre_count_ = 0;
+  int epochs_ = 0;
+  std::unordered_map<std::int64_t, Point> points_;
 };
 
 // The helpers' layer two alone: which helpers DdShadowMatch drops and which of their
