@@ -6,7 +6,8 @@
 // was due to be published. A program, not a test (bench/README.md).
 //
 //   live_load_bench [--agents 100,200,400] [--search] [--work spp|none|sites|collab]
-//                   [--publishers 2] [--seconds 20] [--run-dir DIR] [--domain 180]
+//                   [--publishers 2] [--threads 2] [--seconds 20] [--run-dir DIR]
+//                   [--domain 180]
 //
 // --work says what the server does per agent epoch:
 //   none    nothing: the server's own cost (DDS in and out, validation, assembly, six
@@ -20,6 +21,7 @@
 // then bisects to within 10 %.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -70,6 +72,11 @@ struct Args {
   bool search = false;
   std::string work = "spp";
   int publishers = 2;
+  int threads = 2;  // the server's solve_threads
+  // Who reads the solutions back: the publishers, each its own agents' (filtered), or this
+  // process all of them (--reader bench, as a single subscriber of everything would).
+  std::string reader = "publishers";
+  bool read_back = false;  // publisher role: read its agents' solutions
   int seconds = 20;
   std::string run_dir;
   int domain = 180;
@@ -107,6 +114,12 @@ Args Parse(int argc, char** argv) {
       a.work = value();
     } else if (k == "--publishers") {
       a.publishers = std::stoi(value());
+    } else if (k == "--reader") {
+      a.reader = value();
+    } else if (k == "--read-back") {
+      a.read_back = true;
+    } else if (k == "--threads") {
+      a.threads = std::stoi(value());
     } else if (k == "--seconds") {
       a.seconds = std::stoi(value());
     } else if (k == "--run-dir") {
@@ -124,6 +137,14 @@ Args Parse(int argc, char** argv) {
           stderr, "live_load_bench: unknown option %s (see the header of the source)\n", k.c_str());
       std::exit(64);
     }
+  }
+  if (a.reader != "publishers" && a.reader != "bench") {
+    std::fprintf(stderr, "live_load_bench: --reader: publishers or bench\n");
+    std::exit(64);
+  }
+  if (a.threads < 1 || a.threads > 64) {
+    std::fprintf(stderr, "live_load_bench: --threads: 1..64\n");
+    std::exit(64);
   }
   if (a.work != "none" && a.work != "spp" && a.work != "sites" && a.work != "collab") {
     std::fprintf(stderr, "live_load_bench: --work: none, spp, sites or collab\n");
@@ -170,11 +191,39 @@ std::optional<Recordings> ReadRecordings(const std::string& run_dir) {
 }
 
 // ---- Publisher -------------------------------------------------------------------------------
+
+// Publisher `index` of `publishers` multiplexes a contiguous block of the agents, so that their
+// ids ("S0000-RX1" ... in index order) are one range for its solution reader's filter.
+std::pair<int, int> BlockOf(int index, int publishers, int n_agents) {
+  const auto edge = [&](int k) {
+    return static_cast<int>(static_cast<long long>(n_agents) * k / publishers);
+  };
+  return {edge(index), edge(index + 1)};  // [first, end)
+}
+
+// Per agent epoch: how many of its solutions arrived and when the last one did.
+struct Seen {
+  int count = 0;
+  double last_s = 0.0;
+};
+using SeenMap = std::map<std::pair<std::string, std::int64_t>, Seen>;
+
+void Record(SeenMap& seen, dds::Taken<msg::Solution>& taken, std::size_t& received) {
+  const double now_s = NowUnix_s();
+  for (auto& s : taken.samples) {
+    Seen& x = seen[{s.data.agent_id().to_string(), dds::FromMessage(s.data.rx_time()).ns()}];
+    ++x.count;
+    x.last_s = std::max(x.last_s, s.reception_time_s > 0 ? s.reception_time_s : now_s);
+    ++received;
+  }
+}
+
 int RunPublisher(const Args& a, int n_agents) {
   const auto rec = ReadRecordings(a.run_dir);
   if (!rec) return 66;
+  const auto [first, end] = BlockOf(a.index, a.publishers, n_agents);
   std::vector<int> mine;
-  for (int i = a.index; i < n_agents; i += a.publishers) mine.push_back(i);
+  for (int i = first; i < end; ++i) mine.push_back(i);
   // Every message first, so that publishing is only writing.
   std::vector<std::vector<msg::RawEpoch>> messages(static_cast<std::size_t>(a.seconds));
   for (int t = 0; t < a.seconds; ++t) {
@@ -192,20 +241,65 @@ int RunPublisher(const Args& a, int n_agents) {
   auto raw = p.value->CreateWriter<msg::RawEpoch>();
   auto nav = p.value->CreateWriter<msg::NavData>();
   if (!raw.ok() || !nav.ok()) return 70;
+  // Its own agents' solutions back, filtered by the server's writer (the bench process then
+  // reads none: no one process takes all 6N solutions a second).
+  std::unique_ptr<dds::Reader<msg::Solution>> solutions;
+  if (a.read_back && !mine.empty()) {
+    auto r = p.value->CreateSolutionReader({AgentId(first), AgentId(end - 1)});
+    if (!r.ok()) {
+      std::fprintf(stderr, "publisher %d: %s\n", a.index, r.error.c_str());
+      return 70;
+    }
+    solutions = std::move(r.value);
+  }
   const auto nav_msg = dds::ToNavMessage("load-publisher-" + std::to_string(a.index), rec->nav);
   if (!nav_msg.ok() || !nav.value->WaitForReaders(1, 30.0) || !raw.value->WaitForReaders(1, 30.0))
     return 70;
   if (!nav.value->Write(nav_msg.value).empty()) return 70;
+  SeenMap seen;
+  std::size_t received = 0;
+  // Takes solutions until t_s (or only sleeps, without a reader).
+  const auto read_until = [&](double t_s) {
+    for (double now_s = NowUnix_s(); now_s < t_s; now_s = NowUnix_s()) {
+      if (!solutions) {
+        SleepUntilUnix(t_s);
+        return;
+      }
+      solutions->WaitForData(std::min(0.05, t_s - now_s));
+      dds::Taken<msg::Solution> taken = solutions->Take();
+      Record(seen, taken, received);
+    }
+  };
   int failures = 0;
   for (int t = 0; t < a.seconds; ++t) {
-    SleepUntilUnix(a.start_at + t);
+    read_until(a.start_at + t);
     for (const msg::RawEpoch& m : messages[static_cast<std::size_t>(t)]) {
       failures += !raw.value->Write(m).empty();
     }
   }
-  std::this_thread::sleep_for(std::chrono::seconds(3));  // alive while the last ones are solved
+  // Alive while the last ones are solved; with a reader, until all came back or 8 s.
+  const std::size_t expected = mine.size() * static_cast<std::size_t>(a.seconds) * 6;
+  const double end_s = a.start_at + a.seconds + (solutions ? 8.0 : 3.0);
+  while (NowUnix_s() < end_s && (!solutions || received < expected)) {
+    read_until(std::min(end_s, NowUnix_s() + 0.1));
+  }
+  if (solutions) {
+    std::ofstream out(fs::path(a.out_dir) / ("seen-" + std::to_string(a.index) + ".txt"));
+    out.precision(17);
+    for (const auto& [key, x] : seen) {
+      out << key.first << ' ' << key.second << ' ' << x.count << ' ' << x.last_s << '\n';
+    }
+    if (!out) return 73;
+  }
   if (failures > 0) std::fprintf(stderr, "publisher %d: %d writes failed\n", a.index, failures);
   return failures > 0 ? 1 : 0;
+}
+
+// The process's peak resident memory (MB).
+double MaxRss_mb() {
+  struct rusage u {};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // kB on Linux
 }
 
 // ---- Server ----------------------------------------------------------------------------------
@@ -249,32 +343,31 @@ int PrepareWork(const Args& a, Work& w) {
   return 0;
 }
 
-server::SolveFunction MakeSolve(const Args& a, Work& w) {
+// none and spp: one agent at a time (the server solves them on --threads threads); SppSolver
+// keeps no state, so it may be called from several threads at once.
+server::AgentSolveFunction MakeAgentSolve(const Args& a, Work& w) {
   if (a.work == "none") {
-    return [](std::span<const collab::ReceiverEpochInput> in, const gnss::NavData&) {
-      std::vector<collab::ReceiverEpochResult> out(in.size());
-      for (std::size_t j = 0; j < in.size(); ++j) {
-        out[j].id = in[j].id;
-        out[j].rx_time = in[j].rx_time;
-      }
-      return out;
+    return [](const collab::ReceiverEpochInput& in, const gnss::NavData&) {
+      collab::ReceiverEpochResult r;
+      r.id = in.id;
+      r.rx_time = in.rx_time;
+      return r;
     };
   }
-  if (a.work == "spp") {
-    return [&w](std::span<const collab::ReceiverEpochInput> in, const gnss::NavData& nav) {
-      std::vector<collab::ReceiverEpochResult> out(in.size());
-      for (std::size_t j = 0; j < in.size(); ++j) {
-        collab::ReceiverEpochResult& r = out[j];
-        r.id = in[j].id;
-        r.rx_time = in[j].rx_time;
-        r.aided.initial = w.spp->Solve(in[j].rx_time, in[j].measurements, nav);
-        r.ls = r.aided.initial;
-        r.aided.solution = r.aided.initial;
-        if (gnss::HasPosition(r.aided.initial.status)) r.sdm_pos_ecef = r.aided.initial.rx_pos_ecef;
-      }
-      return out;
-    };
-  }
+  return [&w](const collab::ReceiverEpochInput& in, const gnss::NavData& nav) {
+    collab::ReceiverEpochResult r;
+    r.id = in.id;
+    r.rx_time = in.rx_time;
+    r.aided.initial = w.spp->Solve(in.rx_time, in.measurements, nav);
+    r.ls = r.aided.initial;
+    r.aided.solution = r.aided.initial;
+    if (gnss::HasPosition(r.aided.initial.status)) r.sdm_pos_ecef = r.aided.initial.rx_pos_ecef;
+    return r;
+  };
+}
+
+// sites and collab: the whole epoch at once (CP pairs the agents).
+server::SolveFunction MakeSolve(const Args& a, Work& w) {
   return [&w, collab = a.work == "collab"](std::span<const collab::ReceiverEpochInput> in,
                                            const gnss::NavData& nav) {
     // Sites of five agents ("S0007-RX3" is in site S0007), or all of them as one.
@@ -311,7 +404,10 @@ int RunServerRole(const Args& a, int n_agents) {
   o.assembler.expected_agents = n_agents;
   o.assembler.wait_s = 0.5;
   o.quiet = true;
-  auto s = server::LiveServer::Create(o, {}, MakeSolve(a, w));
+  o.solve_threads = a.threads;
+  auto s = a.work == "none" || a.work == "spp"
+               ? server::LiveServer::CreatePerAgent(o, {}, MakeAgentSolve(a, w))
+               : server::LiveServer::Create(o, {}, MakeSolve(a, w));
   if (!s.ok()) {
     std::fprintf(stderr, "server: %s\n", s.error.c_str());
     return 70;
@@ -321,7 +417,7 @@ int RunServerRole(const Args& a, int n_agents) {
   std::printf(
       "server epochs=%llu agent_epochs=%llu solutions=%llu write_failures=%llu "
       "rejected=%llu incomplete=%llu p50_source_s=%.6f p99_source_s=%.6f "
-      "p50_reception_s=%.6f p99_reception_s=%.6f\n",
+      "p50_reception_s=%.6f p99_reception_s=%.6f max_rss_mb=%.1f\n",
       static_cast<unsigned long long>(st.epochs_processed),
       static_cast<unsigned long long>(st.agent_epochs),
       static_cast<unsigned long long>(st.solutions_published),
@@ -331,7 +427,8 @@ int RunServerRole(const Args& a, int n_agents) {
       st.latency_from_source.Percentile(50),
       st.latency_from_source.Percentile(99),
       st.latency_from_reception.Percentile(50),
-      st.latency_from_reception.Percentile(99));
+      st.latency_from_reception.Percentile(99),
+      MaxRss_mb());
   return 0;
 }
 
@@ -382,7 +479,7 @@ double Percentile(std::vector<double> v, double p) {
 struct Outcome {
   int n = 0;
   std::size_t expected = 0, complete = 0;  // agent epochs after the warm-up
-  double p50_s = NAN, p99_s = NAN, max_s = NAN;
+  double p50_s = NAN, p90_s = NAN, p99_s = NAN, max_s = NAN;
   double last_p50_s = NAN;  // the last three epochs: growing when the server falls behind
   double first_epoch_p50_s = NAN;
   std::string server_line;
@@ -409,7 +506,9 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
                                            "--work",
                                            a.work,
                                            "--publishers",
-                                           std::to_string(a.publishers)};
+                                           std::to_string(a.publishers),
+                                           "--threads",
+                                           std::to_string(a.threads)};
   std::vector<std::string> sargs = {"--role", "server", "--out", (dir / "server").string()};
   sargs.insert(sargs.end(), common.begin(), common.end());
   const pid_t server = SpawnSelf(sargs, dir / "server.txt");
@@ -419,9 +518,15 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
     std::fprintf(stderr, "probe: %s\n", p.error.c_str());
     std::exit(70);
   }
-  auto solutions = p.value->CreateReader<msg::Solution>();
+  const bool publishers_read = a.reader == "publishers";
+  std::unique_ptr<dds::Reader<msg::Solution>> solutions;
+  if (!publishers_read) {
+    auto r = p.value->CreateReader<msg::Solution>();
+    if (!r.ok()) std::exit(70);
+    solutions = std::move(r.value);
+  }
   auto status = p.value->CreateReader<msg::ServerStatus>();
-  if (!solutions.ok() || !status.ok()) std::exit(70);
+  if (!status.ok()) std::exit(70);
   if (!status.value->WaitForData(60.0)) {  // the server publishes a status once it serves
     std::fprintf(stderr, "n=%d: the server did not come up\n", n);
     r.children_ok = false;
@@ -434,33 +539,42 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
   std::snprintf(start, sizeof start, "%.3f", start_at);
   std::vector<pid_t> pubs;
   for (int i = 0; i < a.publishers; ++i) {
-    std::vector<std::string> pargs = {
-        "--role", "publisher", "--index", std::to_string(i), "--start-at", start};
+    std::vector<std::string> pargs = {"--role",
+                                      "publisher",
+                                      "--index",
+                                      std::to_string(i),
+                                      "--start-at",
+                                      start,
+                                      "--out",
+                                      dir.string()};
+    if (publishers_read) pargs.push_back("--read-back");
     pargs.insert(pargs.end(), common.begin(), common.end());
     pubs.push_back(SpawnSelf(pargs, dir / ("publisher-" + std::to_string(i) + ".txt")));
   }
 
-  // Every solution as it comes: per agent epoch, how many and the last one's arrival.
-  struct Seen {
-    int count = 0;
-    double last_s = 0.0;
-  };
-  std::map<std::pair<std::string, std::int64_t>, Seen> seen;
+  // Every solution as it comes (here, or in the publishers, which write what they saw):
+  // per agent epoch, how many and the last one's arrival.
+  SeenMap seen;
   std::optional<gnss::GpsTime> first_time;
   const double end_s = start_at + a.seconds + 8.0;
   std::size_t received = 0;
-  while (NowUnix_s() < end_s) {
-    solutions.value->WaitForData(0.05);
-    for (auto& s : solutions.value->Take().samples) {
-      Seen& x = seen[{s.data.agent_id().to_string(), dds::FromMessage(s.data.rx_time()).ns()}];
-      ++x.count;
-      x.last_s = std::max(x.last_s, s.reception_time_s > 0 ? s.reception_time_s : NowUnix_s());
-      ++received;
-    }
+  while (solutions && NowUnix_s() < end_s) {
+    solutions->WaitForData(0.05);
+    dds::Taken<msg::Solution> taken = solutions->Take();
+    Record(seen, taken, received);
     status.value->Take();
     if (received >= static_cast<std::size_t>(n) * a.seconds * 6) break;
   }
-  for (const pid_t pid : pubs) r.children_ok = WaitChild(pid, 30.0) == 0 && r.children_ok;
+  for (const pid_t pid : pubs) r.children_ok = WaitChild(pid, 40.0) == 0 && r.children_ok;
+  if (publishers_read) {
+    for (int i = 0; i < a.publishers; ++i) {
+      std::ifstream in(dir / ("seen-" + std::to_string(i) + ".txt"));
+      std::string agent;
+      std::int64_t t_ns = 0;
+      Seen x;
+      while (in >> agent >> t_ns >> x.count >> x.last_s) seen[{agent, t_ns}] = x;
+    }
+  }
   kill(server, SIGTERM);
   r.children_ok = WaitChild(server, 60.0) == 0 && r.children_ok;
   std::ifstream in(dir / "server.txt");
@@ -486,6 +600,7 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
   }
   r.expected = static_cast<std::size_t>(n) * static_cast<std::size_t>(a.seconds - kWarmupEpochs);
   r.p50_s = Percentile(all, 50);
+  r.p90_s = Percentile(all, 90);
   r.p99_s = Percentile(all, 99);
   r.max_s = all.empty() ? NAN : *std::max_element(all.begin(), all.end());
   r.last_p50_s = Percentile(last, 50);
@@ -494,11 +609,12 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
 }
 
 void Print(const Outcome& r) {
-  std::printf("%6d  %10zu/%-10zu  %8.1f  %8.1f  %8.1f  %10.1f  %11.1f  %-8s  %s\n",
+  std::printf("%6d  %10zu/%-10zu  %8.1f  %8.1f  %8.1f  %8.1f  %10.1f  %11.1f  %-8s  %s\n",
               r.n,
               r.complete,
               r.expected,
               r.p50_s * 1e3,
+              r.p90_s * 1e3,
               r.p99_s * 1e3,
               r.max_s * 1e3,
               r.last_p50_s * 1e3,
@@ -528,10 +644,11 @@ int RunBench(Args a) {
       a.seconds,
       kWarmupEpochs,
       a.run_dir.c_str());
-  std::printf("%6s  %21s  %8s  %8s  %8s  %10s  %11s  %-8s  %s\n",
+  std::printf("%6s  %21s  %8s  %8s  %8s  %8s  %10s  %11s  %-8s  %s\n",
               "agents",
               "complete/expected",
               "p50 ms",
+              "p90 ms",
               "p99 ms",
               "max ms",
               "last p50",

@@ -51,7 +51,9 @@ std::unique_ptr<Agent> Agent::Create(const AgentOptions& options,
   a->participant_ = std::move(participant.value);
   auto nav = a->participant_->CreateWriter<msg::NavData>();
   auto raw = a->participant_->CreateWriter<msg::RawEpoch>();
-  auto solutions = a->participant_->CreateReader<msg::Solution>();
+  // Its own solutions only: the server's writer filters for it (dds::AgentRange), so an agent
+  // among a thousand does not receive (and drop) the other 999's.
+  auto solutions = a->participant_->CreateSolutionReader({options.agent_id, ""});
   for (const std::string* e : {&nav.error, &raw.error, &solutions.error}) {
     if (!e->empty()) {
       *error = *e;
@@ -120,6 +122,7 @@ PublishReport Agent::Run(double start_unix_s, const std::atomic<bool>& stop) {
       }
     }
   }
+  r.acknowledged = raw_writer_->WaitForAcknowledgments(kAcknowledgmentWait_s);
   // The last solutions: every method's of the last epoch, or linger_s.
   const gnss::GpsTime last = messages_.times.back();
   const double linger_start_s = NowUnix_s();

@@ -22,6 +22,10 @@
       <transport_descriptor>
         <transport_id>canyon_shm</transport_id>
         <type>SHM</type>
+        <!-- 8 MiB and 8192 messages: Fast DDS's 512 kB and 512 drop samples of bursts of
+             thousands (canyon::dds::kShmSegmentBytes, kShmPortQueueMessages) -->
+        <segment_size>8388608</segment_size>
+        <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>canyon_udp_loopback</transport_id>

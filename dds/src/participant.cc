@@ -1,11 +1,13 @@
 #include "canyon/dds/participant.h"
 
 #include <array>
+#include <atomic>
 #include <cassert>
 #include <chrono>
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -22,6 +24,9 @@
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/IContentFilter.hpp>
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
@@ -29,6 +34,7 @@
 #include "canyon/msg/RawEpochPubSubTypes.h"
 #include "canyon/msg/ServerStatusPubSubTypes.h"
 #include "canyon/msg/SolutionPubSubTypes.h"
+#include "canyon/dds/validate.h"
 
 namespace canyon::dds {
 
@@ -119,7 +125,123 @@ bool WaitUntil(double timeout_s, Predicate done) {
   return true;
 }
 
+// ---- The agent filter --------------------------------------------------------------------------
+
+// The agent id of a serialized sample whose first member is `string<255> agent_id`
+// (Solution, RawEpoch): after the 4-byte encapsulation header (CDR or PL_CDR, big or little
+// endian by its second byte), a 4-byte length that counts the terminating NUL, then the
+// characters. nullopt when the payload is too short for what it claims.
+std::optional<std::string_view> LeadingAgentId(const frtps::rtps::SerializedPayload_t& payload) {
+  if (payload.data == nullptr || payload.length < 8) return std::nullopt;
+  const std::uint8_t* d = payload.data;
+  const bool little = (d[1] & 1) != 0;
+  const std::uint32_t n = little ? (std::uint32_t{d[4]} | std::uint32_t{d[5]} << 8 |
+                                    std::uint32_t{d[6]} << 16 | std::uint32_t{d[7]} << 24)
+                                 : (std::uint32_t{d[7]} | std::uint32_t{d[6]} << 8 |
+                                    std::uint32_t{d[5]} << 16 | std::uint32_t{d[4]} << 24);
+  if (n == 0 || n > payload.length - 8) return std::nullopt;
+  return std::string_view(reinterpret_cast<const char*>(d + 8), n - 1);
+}
+
+class AgentRangeFilter : public fdds::IContentFilter {
+ public:
+  AgentRange range;
+  bool evaluate(const SerializedPayload& payload,
+                const FilterSampleInfo&,
+                const GUID_t&) const override {
+    const std::optional<std::string_view> id = LeadingAgentId(payload);
+    return id && range.Contains(*id);
+  }
+};
+
+std::string Unquoted(std::string_view p) {
+  if (p.size() >= 2 && p.front() == '\'' && p.back() == '\'') p = p.substr(1, p.size() - 2);
+  return std::string(p);
+}
+
+// Makes the filters of kAgentFilterClass, on the reader's side and on a writer's that
+// matches a filtered reader. Stateless: one for the process.
+class AgentRangeFilterFactory : public fdds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char* filter_class_name,
+                                     const char* type_name,
+                                     const fdds::TopicDataType*,
+                                     const char* filter_expression,
+                                     const ParameterSeq& parameters,
+                                     fdds::IContentFilter*& filter_instance) override {
+    if (std::string_view(filter_class_name) != kAgentFilterClass ||
+        (std::string_view(type_name) != TypeName(Topic::kSolution) &&
+         std::string_view(type_name) != TypeName(Topic::kRaw))) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    AgentRange range;
+    const std::string_view expression = filter_expression != nullptr ? filter_expression : "";
+    if (expression == "agent_id = %0" && parameters.length() == 1) {
+      range.first = Unquoted(parameters[0]);
+    } else if (expression == "agent_id BETWEEN %0 AND %1" && parameters.length() == 2) {
+      range.first = Unquoted(parameters[0]);
+      range.last = Unquoted(parameters[1]);
+    } else if (filter_instance != nullptr && expression.empty()) {
+      // New parameters for the expression it was made with.
+      auto* f = static_cast<AgentRangeFilter*>(filter_instance);
+      if (parameters.length() < 1 || parameters.length() > 2) {
+        return ReturnCode_t::RETCODE_BAD_PARAMETER;
+      }
+      range.first = Unquoted(parameters[0]);
+      if (parameters.length() == 2) range.last = Unquoted(parameters[1]);
+      if (!range.Validate().empty()) return ReturnCode_t::RETCODE_BAD_PARAMETER;
+      f->range = range;
+      return ReturnCode_t::RETCODE_OK;
+    } else {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    if (!range.Validate().empty()) return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    auto* f = filter_instance != nullptr ? static_cast<AgentRangeFilter*>(filter_instance)
+                                         : new AgentRangeFilter();
+    f->range = std::move(range);
+    filter_instance = f;
+    return ReturnCode_t::RETCODE_OK;
+  }
+
+  ReturnCode_t delete_content_filter(const char* filter_class_name,
+                                     fdds::IContentFilter* filter_instance) override {
+    if (std::string_view(filter_class_name) != kAgentFilterClass) {
+      return ReturnCode_t::RETCODE_BAD_PARAMETER;
+    }
+    delete static_cast<AgentRangeFilter*>(filter_instance);
+    return ReturnCode_t::RETCODE_OK;
+  }
+};
+
+AgentRangeFilterFactory& TheAgentFilterFactory() {
+  static AgentRangeFilterFactory factory;  // outlives every participant (never destroyed early)
+  return factory;
+}
+
 }  // namespace
+
+std::string AgentRange::Validate() const {
+  if (std::string e = ValidateId(first, "AgentRange::first"); !e.empty()) return e;
+  if (last.empty()) return "";
+  if (std::string e = ValidateId(last, "AgentRange::last"); !e.empty()) return e;
+  if (last < first) return "AgentRange: last '" + last + "' sorts before first '" + first + "'";
+  return "";
+}
+
+bool AgentRange::Contains(std::string_view id) const {
+  if (last.empty()) return id == first;
+  return id >= std::string_view(first) && id <= std::string_view(last);
+}
+
+std::string AgentRange::Expression() const {
+  return last.empty() ? "agent_id = %0" : "agent_id BETWEEN %0 AND %1";
+}
+
+std::vector<std::string> AgentRange::Parameters() const {
+  std::vector<std::string> p = {"'" + first + "'"};
+  if (!last.empty()) p.push_back("'" + last + "'");
+  return p;
+}
 
 // ---- Options and QoS -----------------------------------------------------------------------
 
@@ -180,8 +302,15 @@ fdds::DomainParticipantQos MakeParticipantQos(const ParticipantOptions& options)
   // memory is not possible), nothing on any other interface.
   q.transport().use_builtin_transports = false;
   q.transport().user_transports.clear();
-  q.transport().user_transports.push_back(
-      std::make_shared<::eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  // Fast DDS's shared memory defaults (a 512 kB segment per participant, 512 messages per
+  // listening port) drop samples once a burst outruns the reader: a server's 6000 solutions
+  // of 1000 agents (2.4 MB) at once, or 500 raw epochs (2 MB) from one publisher. A dropped
+  // sample is repaired only after a heartbeat, late. The segment is shared memory, mapped
+  // as it is used.
+  auto shm = std::make_shared<::eprosima::fastdds::rtps::SharedMemTransportDescriptor>();
+  shm->segment_size(kShmSegmentBytes);
+  shm->port_queue_capacity(kShmPortQueueMessages);
+  q.transport().user_transports.push_back(shm);
   auto udp = std::make_shared<::eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
   udp->interfaceWhiteList.emplace_back("127.0.0.1");
   udp->maxInitialPeersRange = kMaxParticipantsPerHost;
@@ -270,6 +399,7 @@ struct ReaderState : public fdds::DataReaderListener {
   std::shared_ptr<ParticipantHandle> handle;
   fdds::Subscriber* subscriber = nullptr;
   fdds::DataReader* reader = nullptr;
+  fdds::ContentFilteredTopic* filtered_topic = nullptr;  // a filtered reader's, else null
 
   std::mutex mutex;
   std::vector<HandleKey> lost_writers;             // since the last Take
@@ -282,6 +412,7 @@ struct ReaderState : public fdds::DataReaderListener {
       subscriber->delete_datareader(reader);
     }
     if (subscriber != nullptr) handle->participant->delete_subscriber(subscriber);
+    if (filtered_topic != nullptr) handle->participant->delete_contentfilteredtopic(filtered_topic);
   }
 
   // A writer lost its liveliness (not_alive + 1), or left while alive (alive - 1 alone).
@@ -330,6 +461,11 @@ Result<std::unique_ptr<Participant>> Participant::Create(const ParticipantOption
                 std::to_string(options.domain_id) + " (" + how + "); its log on stderr says why";
     return out;
   }
+  if (handle->participant->register_content_filter_factory(
+          kAgentFilterClass, &TheAgentFilterFactory()) != ReturnCode_t::RETCODE_OK) {
+    out.error = std::string("Fast DDS did not register the content filter ") + kAgentFilterClass;
+    return out;
+  }
   out.value.reset(new Participant(std::move(handle)));
   return out;
 }
@@ -359,6 +495,16 @@ Result<std::unique_ptr<Writer<Msg>>> Participant::CreateWriter() {
 
 template <typename Msg>
 Result<std::unique_ptr<Reader<Msg>>> Participant::CreateReader() {
+  return CreateReaderOf<Msg>(nullptr);
+}
+
+Result<std::unique_ptr<Reader<msg::Solution>>> Participant::CreateSolutionReader(
+    const AgentRange& agents) {
+  return CreateReaderOf<msg::Solution>(&agents);
+}
+
+template <typename Msg>
+Result<std::unique_ptr<Reader<Msg>>> Participant::CreateReaderOf(const AgentRange* agents) {
   Result<std::unique_ptr<Reader<Msg>>> out;
   Result<fdds::Topic*> topic = handle_->TopicOf<Msg>();
   if (!topic.ok()) {
@@ -367,10 +513,29 @@ Result<std::unique_ptr<Reader<Msg>>> Participant::CreateReader() {
   }
   auto state = std::make_unique<detail::ReaderState<Msg>>();
   state->handle = handle_;
+  fdds::TopicDescription* description = topic.value;
+  if (agents != nullptr) {
+    if (std::string e = agents->Validate(); !e.empty()) {
+      out.error = std::string(TopicName(Traits<Msg>::kTopic)) + ": " + e;
+      return out;
+    }
+    // Content filtered topics are named per participant: one name per reader.
+    static std::atomic<unsigned> count{0};
+    const std::string name =
+        std::string(TopicName(Traits<Msg>::kTopic)) + "/agents-" + std::to_string(++count);
+    state->filtered_topic = handle_->participant->create_contentfilteredtopic(
+        name, topic.value, agents->Expression(), agents->Parameters(), kAgentFilterClass);
+    if (state->filtered_topic == nullptr) {
+      out.error = std::string(TopicName(Traits<Msg>::kTopic)) +
+                  ": create_contentfilteredtopic failed for " + agents->Expression();
+      return out;
+    }
+    description = state->filtered_topic;
+  }
   state->subscriber = handle_->participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (state->subscriber != nullptr) {
     state->reader =
-        state->subscriber->create_datareader(topic.value,
+        state->subscriber->create_datareader(description,
                                              ReaderQos(Traits<Msg>::kTopic, handle_->options.qos),
                                              state.get(),
                                              fdds::StatusMask::liveliness_changed());
@@ -408,6 +573,12 @@ int Writer<Msg>::MatchedReaders() const {
 template <typename Msg>
 bool Writer<Msg>::WaitForReaders(int count, double timeout_s) const {
   return WaitUntil(timeout_s, [&] { return MatchedReaders() >= count; });
+}
+
+template <typename Msg>
+bool Writer<Msg>::WaitForAcknowledgments(double timeout_s) const {
+  return state_->writer->wait_for_acknowledgments(frtps::Duration_t(timeout_s)) ==
+         ReturnCode_t::RETCODE_OK;
 }
 
 // ---- Reader --------------------------------------------------------------------------------

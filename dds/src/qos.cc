@@ -97,8 +97,9 @@ std::string QosOptions::Validate() const {
     return "QosOptions::solution_history_depth = " + std::to_string(solution_history_depth) +
            ", must be in [1, 1000]";
   }
-  if (!(max_agents >= 1 && max_agents <= 10000)) {
-    return "QosOptions::max_agents = " + std::to_string(max_agents) + ", must be in [1, 10000]";
+  if (!(max_agents >= 1 && max_agents <= kMaxAgentsLimit)) {
+    return "QosOptions::max_agents = " + std::to_string(max_agents) + ", must be in [1, " +
+           std::to_string(kMaxAgentsLimit) + "]";
   }
   if (!(liveliness_lease_s > 0.0 && liveliness_lease_s <= 3600.0)) {
     return "QosOptions::liveliness_lease_s = " + Num(liveliness_lease_s) + ", must be in (0, 3600]";
@@ -110,16 +111,51 @@ std::string QosOptions::Validate() const {
   if (!(heartbeat_period_s > 0.0 && heartbeat_period_s <= 60.0)) {
     return "QosOptions::heartbeat_period_s = " + Num(heartbeat_period_s) + ", must be in (0, 60]";
   }
+  if (!(solution_heartbeat_period_s > 0.0 && solution_heartbeat_period_s <= 60.0)) {
+    return "QosOptions::solution_heartbeat_period_s = " + Num(solution_heartbeat_period_s) +
+           ", must be in (0, 60]";
+  }
   return "";
 }
 
 fdds::DataWriterQos WriterQos(Topic topic, const QosOptions& options) {
   assert(options.Validate().empty());
   fdds::DataWriterQos q = fdds::DATAWRITER_QOS_DEFAULT;
-  Fill(q, PolicyOf(topic, options), options);
+  const TopicPolicy p = PolicyOf(topic, options);
+  Fill(q, p, options);
+  if (p.max_instances > 16) {
+    // A reliable writer keeps, per matched reader, a list of the samples that reader has not
+    // acknowledged yet, which Fast DDS 2.9 reserves at allocated_samples entries and grows
+    // one entry at a time beyond, copying the list (ReaderProxy::add_change): with a burst
+    // of thousands of samples per second (six solutions of every agent at once) that copying
+    // took 2/3 of the server's time at 600 agents and never caught up (a reader that falls
+    // behind makes the list longer than any reservation short of the whole history). Room
+    // for every sample the history can hold avoids it: 72 bytes an entry per matched reader,
+    // reserved as address space and resident only as far as the backlog reaches (an idle
+    // server is 81 MB with 256 agents and with 2048). Payloads are then allocated at the
+    // size a sample needs when first used and reused (a few hundred bytes for a solution),
+    // not preallocated at the type's largest size for every reserved sample.
+    q.resource_limits().allocated_samples = p.max_instances * p.depth;
+    q.endpoint().history_memory_policy =
+        ::eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+  }
+  if (topic == Topic::kSolution) {
+    // A keep-last history is "full" once every instance has its depth of samples (after 10
+    // epochs here), and from then on Fast DDS sends a heartbeat to every reader after every
+    // sample (15 % of the server's time at 1000 agents): the periodic heartbeat is enough
+    // for a server that runs on. Not for raw epochs: an agent that writes its last epoch and
+    // leaves at once must announce it with the sample, not half a second later.
+    q.reliable_writer_qos().disable_heartbeat_piggyback = true;
+    // Written from the caller's thread, every solution went out as a message of its own (a
+    // shared-memory buffer and a wake-up of the reader each); Fast DDS's sending thread packs
+    // the samples written meanwhile into messages of up to 64 kB.
+    q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
+  }
   q.liveliness().announcement_period = Duration_t(options.liveliness_announcement_s);
   // Reliable repair: a lost fragment is asked for within one heartbeat period.
-  q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(options.heartbeat_period_s);
+  q.reliable_writer_qos().times.heartbeatPeriod =
+      Duration_t(topic == Topic::kSolution ? options.solution_heartbeat_period_s
+                                           : options.heartbeat_period_s);
   return q;
 }
 

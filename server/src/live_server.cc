@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -77,6 +78,99 @@ std::string Num(double v) {
   return buf;
 }
 
+// A fixed set of threads that run the iterations of one loop at a time, the caller's thread
+// among them: the agents of an epoch are independent, and threads kept from epoch to epoch
+// cost no start-up per epoch.
+class ParallelLoop {
+ public:
+  using Body = std::function<void(std::size_t index, std::size_t thread)>;
+
+  explicit ParallelLoop(int threads) {
+    for (int t = 1; t < threads; ++t) {
+      helpers_.emplace_back([this, t] { Helper(static_cast<std::size_t>(t)); });
+    }
+  }
+  ~ParallelLoop() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      quit_ = true;
+    }
+    start_.notify_all();
+    for (std::thread& h : helpers_) h.join();
+  }
+  ParallelLoop(const ParallelLoop&) = delete;
+  ParallelLoop& operator=(const ParallelLoop&) = delete;
+
+  std::size_t threads() const { return helpers_.size() + 1; }
+
+  // body(i, thread) for every i in [0, n), in any order and on any thread (thread 0 is the
+  // caller's); returns when all are done. body must not throw.
+  void Run(std::size_t n, const Body& body) {
+    if (helpers_.empty() || n < 2) {
+      for (std::size_t i = 0; i < n; ++i) body(i, 0);
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      body_ = &body;
+      n_ = n;
+      next_.store(0);
+      running_ = helpers_.size();
+      ++generation_;
+    }
+    start_.notify_all();
+    Work(0);
+    std::unique_lock<std::mutex> lock(mutex_);
+    done_.wait(lock, [this] { return running_ == 0; });
+    body_ = nullptr;
+  }
+
+ private:
+  void Work(std::size_t thread) {
+    for (std::size_t i = next_.fetch_add(1); i < n_; i = next_.fetch_add(1)) (*body_)(i, thread);
+  }
+  void Helper(std::size_t thread) {
+    std::uint64_t seen = 0;
+    std::unique_lock<std::mutex> lock(mutex_);
+    for (;;) {
+      start_.wait(lock, [&] { return quit_ || generation_ != seen; });
+      if (quit_) return;
+      seen = generation_;
+      lock.unlock();
+      Work(thread);
+      lock.lock();
+      if (--running_ == 0) done_.notify_one();
+    }
+  }
+
+  std::vector<std::thread> helpers_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  const Body* body_ = nullptr;
+  std::size_t n_ = 0;
+  std::atomic<std::size_t> next_{0};
+  std::size_t running_ = 0;
+  std::uint64_t generation_ = 0;
+  bool quit_ = false;
+};
+
+// What publishing one agent's epoch gave, kept per agent until the epoch is done (the log
+// lists the agents in id order whatever the thread that did each).
+struct AgentOutcome {
+  std::string rows;
+  std::vector<std::string> failures;  // "<agent> <method>: <why>"
+  std::uint64_t published = 0;
+  bool solved = false;
+  std::string solve_error;  // AgentSolveFunction threw
+  double from_reception_s = 0.0, from_source_s = 0.0;
+};
+
+void AppendFixed(std::string& out, const char* format, double v) {
+  char buf[64];
+  const int n = std::snprintf(buf, sizeof buf, format, v);
+  out.append(buf, static_cast<std::size_t>(std::max(n, 0)));
+}
+
 }  // namespace
 
 std::string PrintableId(std::string_view id) {
@@ -119,12 +213,17 @@ std::string LiveServerOptions::Validate() const {
     return "LiveServerOptions::poll_s = " + Num(poll_s) + ", must be in (0, 0.1] s";
   }
   if (latency_window < 1) return "LiveServerOptions::latency_window = 0, must be >= 1";
+  if (!(solve_threads >= 1 && solve_threads <= 64)) {
+    return "LiveServerOptions::solve_threads = " + std::to_string(solve_threads) +
+           ", must be in [1, 64]";
+  }
   return "";
 }
 
 struct LiveServer::State {
   LiveServerOptions options;
-  SolveFunction solve;
+  SolveFunction solve;              // one of the two
+  AgentSolveFunction solve_agent;
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::RawEpoch>> raw_reader;
   std::unique_ptr<dds::Reader<msg::NavData>> nav_reader;
@@ -155,8 +254,18 @@ struct LiveServer::State {
   bool intake_done = false;
   bool worker_busy = false;
 
-  State(const LiveServerOptions& o, gnss::NavData file_nav, SolveFunction s)
-      : options(o), solve(std::move(s)), assembler(o.assembler), nav(std::move(file_nav)) {
+  // The worker's helpers (solve_threads - 1 of them).
+  std::unique_ptr<ParallelLoop> loop;
+
+  State(const LiveServerOptions& o,
+        gnss::NavData file_nav,
+        SolveFunction s,
+        AgentSolveFunction sa)
+      : options(o),
+        solve(std::move(s)),
+        solve_agent(std::move(sa)),
+        assembler(o.assembler),
+        nav(std::move(file_nav)) {
     stats.latency_from_reception = LatencyWindow(o.latency_window);
     stats.latency_from_source = LatencyWindow(o.latency_window);
     nav_snapshot = nav.merged();
@@ -210,6 +319,11 @@ struct LiveServer::State {
   void PublishStatus();
   void Worker();
   void Solve(AssembledEpoch& epoch);
+  // Publishes the six solutions of one agent's result and formats its log rows.
+  void PublishAgent(const collab::ReceiverEpochResult& r,
+                    const Arrival& a,
+                    Release release,
+                    AgentOutcome& out);
 };
 
 void LiveServer::State::TakeNav() {
@@ -341,6 +455,82 @@ void LiveServer::State::Worker() {
   }
 }
 
+void LiveServer::State::PublishAgent(const collab::ReceiverEpochResult& r,
+                                     const Arrival& a,
+                                     Release release,
+                                     AgentOutcome& out) {
+  // The rows of one agent share their first three columns, and the methods without a fix of
+  // their own repeat one position: each is formatted once (the coordinates' conversion and
+  // printing were a good part of a row's cost).
+  char buf[64];
+  std::snprintf(buf, sizeof buf, ",%d,%.3f,", r.rx_time.Week(), r.rx_time.Tow_s());
+  const std::string head = std::string(r.id.c_str()) + buf;
+  const std::string_view release_name = ToString(release);
+  std::optional<Eigen::Vector3d> last_pos;
+  std::string last_coords;
+  for (const std::string_view method : dds::kSolutionMethods) {
+    const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r, method);
+    std::string error = m.error;
+    if (error.empty()) error = solution_writer->Write(m.value);
+    const double written_s = UtcNow_s();
+    if (!error.empty()) {
+      out.failures.push_back(r.id + " " + std::string(method) + ": " + error);
+      continue;
+    }
+    ++out.published;
+    const msg::Solution& s = m.value;
+    std::string& row = out.rows;
+    row += head;
+    row += method;
+    row += s.has_position() ? ",1," : ",0,";
+    if (s.has_position()) {
+      const Eigen::Vector3d p(s.pos_ecef_m()[0], s.pos_ecef_m()[1], s.pos_ecef_m()[2]);
+      if (!last_pos || *last_pos != p) {
+        last_pos = p;
+        const gnss::Geodetic g = gnss::GeodeticFromEcef(p);
+        char line[256];
+        std::snprintf(line,
+                      sizeof line,
+                      "%.4f,%.4f,%.4f,%.9f,%.9f,%.4f",
+                      p.x(),
+                      p.y(),
+                      p.z(),
+                      g.lat_rad * gnss::kRadToDeg,
+                      g.lon_rad * gnss::kRadToDeg,
+                      g.height_m);
+        last_coords = line;
+      }
+      row += last_coords;
+    } else {
+      row += ",,,,,";
+    }
+    row += ',';
+    row += aiding::ToString(
+        static_cast<aiding::ErrorClass>(std::min<int>(s.predicted_class(), 2)));
+    row += ',';
+    if (s.has_predicted_error()) row += Num(s.predicted_error_m());
+    row += ',';
+    row += s.spp_status().c_str();
+    row += ',';
+    row += s.collab_status().c_str();
+    row += ',';
+    bool first_helper = true;
+    for (const auto& h : s.helpers()) {
+      if (!first_helper) row += ';';
+      first_helper = false;
+      row += h.c_str();
+    }
+    row += ',';
+    row += release_name;
+    row += ',';
+    AppendFixed(row, "%.6f", written_s - a.reception_time_s);
+    row += '\n';
+  }
+  const double done_s = UtcNow_s();
+  out.from_reception_s = done_s - a.reception_time_s;
+  out.from_source_s = done_s - a.source_time_s;
+}
+
 void LiveServer::State::Solve(AssembledEpoch& epoch) {
   std::vector<collab::ReceiverEpochInput> inputs;
   inputs.reserve(epoch.arrivals.size());
@@ -367,101 +557,100 @@ void LiveServer::State::Solve(AssembledEpoch& epoch) {
     }
   }
 
-  std::vector<collab::ReceiverEpochResult> results;
-  try {
-    results = solve(inputs, *nav_now);
-  } catch (const std::exception& e) {
-    std::lock_guard<std::mutex> lock(mutex);
-    ++stats.solve_failures;
-    EventLocked("epoch " + WeekTow(epoch.time) + " solve failed: " + OneLine(e.what()));
-    FlushLocked();
-    return;
-  }
-  if (results.size() != inputs.size()) {
-    std::lock_guard<std::mutex> lock(mutex);
-    ++stats.solve_failures;
-    EventLocked("epoch " + WeekTow(epoch.time) +
-                " solve failed: " + std::to_string(results.size()) + " results for " +
-                std::to_string(inputs.size()) + " inputs");
-    FlushLocked();
-    return;
+  std::vector<AgentOutcome> outcomes(inputs.size());
+  if (solve_agent) {
+    // The threads solve; one of them at a time publishes whatever is solved, as soon as it
+    // is: two threads writing at once only wait for each other on the writer's lock.
+    std::vector<collab::ReceiverEpochResult> results(inputs.size());
+    std::mutex solved_mutex;
+    std::vector<std::size_t> solved;
+    std::atomic<bool> publishing{false};
+    const auto publish_solved = [&] {
+      for (;;) {
+        if (publishing.exchange(true)) return;  // the publishing thread will see ours too
+        for (;;) {
+          std::vector<std::size_t> batch;
+          {
+            std::lock_guard<std::mutex> lock(solved_mutex);
+            batch.swap(solved);
+          }
+          if (batch.empty()) break;
+          for (const std::size_t j : batch) {
+            PublishAgent(results[j], epoch.arrivals[j], epoch.release, outcomes[j]);
+          }
+        }
+        publishing.store(false);
+        std::lock_guard<std::mutex> lock(solved_mutex);
+        if (solved.empty()) return;
+      }
+    };
+    loop->Run(inputs.size(), [&](std::size_t j, std::size_t) {
+      AgentOutcome& o = outcomes[j];
+      try {
+        results[j] = solve_agent(inputs[j], *nav_now);
+        o.solved = true;
+      } catch (const std::exception& e) {
+        o.solve_error = OneLine(e.what());
+      } catch (...) {
+        o.solve_error = "unknown exception";
+      }
+      if (o.solved) {
+        std::lock_guard<std::mutex> lock(solved_mutex);
+        solved.push_back(j);
+      }
+      publish_solved();
+    });
+    publish_solved();  // nothing is left unless the last publisher stopped short
+  } else {
+    std::vector<collab::ReceiverEpochResult> results;
+    try {
+      results = solve(inputs, *nav_now);
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.solve_failures;
+      EventLocked("epoch " + WeekTow(epoch.time) + " solve failed: " + OneLine(e.what()));
+      FlushLocked();
+      return;
+    }
+    if (results.size() != inputs.size()) {
+      std::lock_guard<std::mutex> lock(mutex);
+      ++stats.solve_failures;
+      EventLocked("epoch " + WeekTow(epoch.time) +
+                  " solve failed: " + std::to_string(results.size()) + " results for " +
+                  std::to_string(inputs.size()) + " inputs");
+      FlushLocked();
+      return;
+    }
+    // The whole epoch is solved at once (the collaborative methods need every agent);
+    // publishing is the writer's lock's pace, on one thread.
+    for (std::size_t j = 0; j < results.size(); ++j) {
+      outcomes[j].solved = true;
+      PublishAgent(results[j], epoch.arrivals[j], epoch.release, outcomes[j]);
+    }
   }
 
   std::string rows;
-  std::vector<std::string> failures;
-  std::uint64_t published = 0;
-  std::vector<std::pair<double, double>> latencies;  // from reception, from source
-  for (std::size_t j = 0; j < results.size(); ++j) {
-    const collab::ReceiverEpochResult& r = results[j];
-    const Arrival& a = epoch.arrivals[j];
-    for (const std::string_view method : dds::kSolutionMethods) {
-      const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r, method);
-      std::string error = m.error;
-      if (error.empty()) error = solution_writer->Write(m.value);
-      const double written_s = UtcNow_s();
-      if (!error.empty()) {
-        failures.push_back(r.id + " " + std::string(method) + ": " + error);
-        continue;
-      }
-      ++published;
-      const msg::Solution& s = m.value;
-      char line[512];
-      std::string coords = ",,,,,";
-      if (s.has_position()) {
-        const Eigen::Vector3d p(s.pos_ecef_m()[0], s.pos_ecef_m()[1], s.pos_ecef_m()[2]);
-        const gnss::Geodetic g = gnss::GeodeticFromEcef(p);
-        std::snprintf(line,
-                      sizeof line,
-                      "%.4f,%.4f,%.4f,%.9f,%.9f,%.4f",
-                      p.x(),
-                      p.y(),
-                      p.z(),
-                      g.lat_rad * gnss::kRadToDeg,
-                      g.lon_rad * gnss::kRadToDeg,
-                      g.height_m);
-        coords = line;
-      }
-      std::string helpers;
-      for (const auto& h : s.helpers()) {
-        if (!helpers.empty()) helpers += ';';
-        helpers += h.to_string();
-      }
-      const std::string error_m =
-          s.has_predicted_error() ? Num(s.predicted_error_m()) : std::string();
-      std::snprintf(line,
-                    sizeof line,
-                    "%s,%d,%.3f,%s,%d,%s,%s,%s,%s,%s,%s,%s,%.6f\n",
-                    r.id.c_str(),
-                    r.rx_time.Week(),
-                    r.rx_time.Tow_s(),
-                    std::string(method).c_str(),
-                    s.has_position() ? 1 : 0,
-                    coords.c_str(),
-                    std::string(aiding::ToString(static_cast<aiding::ErrorClass>(
-                                    std::min<int>(s.predicted_class(), 2))))
-                        .c_str(),
-                    error_m.c_str(),
-                    s.spp_status().c_str(),
-                    s.collab_status().c_str(),
-                    helpers.c_str(),
-                    std::string(ToString(epoch.release)).c_str(),
-                    written_s - a.reception_time_s);
-      rows += line;
-    }
-    const double done_s = UtcNow_s();
-    latencies.emplace_back(done_s - a.reception_time_s, done_s - a.source_time_s);
-  }
-
+  std::size_t rows_size = 0;
+  for (const AgentOutcome& o : outcomes) rows_size += o.rows.size();
+  rows.reserve(rows_size);
+  for (const AgentOutcome& o : outcomes) rows += o.rows;
   std::lock_guard<std::mutex> lock(mutex);
   ++stats.epochs_processed;
-  stats.agent_epochs += results.size();
-  stats.solutions_published += published;
-  stats.solution_write_failures += failures.size();
-  for (const auto& [from_reception_s, from_source_s] : latencies) {
-    stats.latency_from_reception.Add(from_reception_s);
-    stats.latency_from_source.Add(from_source_s);
+  for (std::size_t j = 0; j < outcomes.size(); ++j) {
+    const AgentOutcome& o = outcomes[j];
+    if (!o.solved) {
+      ++stats.solve_failures;
+      EventLocked("epoch " + WeekTow(epoch.time) + " agent " + inputs[j].id +
+                  " solve failed: " + o.solve_error);
+      continue;
+    }
+    ++stats.agent_epochs;
+    stats.solutions_published += o.published;
+    stats.solution_write_failures += o.failures.size();
+    stats.latency_from_reception.Add(o.from_reception_s);
+    stats.latency_from_source.Add(o.from_source_s);
+    for (const std::string& f : o.failures) EventLocked("solution not published: " + OneLine(f));
   }
-  for (const std::string& f : failures) EventLocked("solution not published: " + OneLine(f));
   log << rows;
   FlushLocked();  // per epoch
 }
@@ -475,14 +664,34 @@ std::string LiveServer::events_path() const { return state_->events_path; }
 dds::Result<std::unique_ptr<LiveServer>> LiveServer::Create(const LiveServerOptions& options,
                                                             gnss::NavData file_nav,
                                                             SolveFunction solve) {
-  dds::Result<std::unique_ptr<LiveServer>> out;
-  out.error = options.Validate();
-  if (!out.ok()) return out;
   if (!solve) {
+    dds::Result<std::unique_ptr<LiveServer>> out;
     out.error = "LiveServer: no solve function";
     return out;
   }
-  auto state = std::make_unique<State>(options, std::move(file_nav), std::move(solve));
+  return Make(options, std::move(file_nav), std::move(solve), {});
+}
+
+dds::Result<std::unique_ptr<LiveServer>> LiveServer::CreatePerAgent(
+    const LiveServerOptions& options, gnss::NavData file_nav, AgentSolveFunction solve_agent) {
+  if (!solve_agent) {
+    dds::Result<std::unique_ptr<LiveServer>> out;
+    out.error = "LiveServer: no solve function";
+    return out;
+  }
+  return Make(options, std::move(file_nav), {}, std::move(solve_agent));
+}
+
+dds::Result<std::unique_ptr<LiveServer>> LiveServer::Make(const LiveServerOptions& options,
+                                                          gnss::NavData file_nav,
+                                                          SolveFunction solve,
+                                                          AgentSolveFunction solve_agent) {
+  dds::Result<std::unique_ptr<LiveServer>> out;
+  out.error = options.Validate();
+  if (!out.ok()) return out;
+  auto state = std::make_unique<State>(
+      options, std::move(file_nav), std::move(solve), std::move(solve_agent));
+  state->loop = std::make_unique<ParallelLoop>(options.solve_threads);
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) {

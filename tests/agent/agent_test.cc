@@ -202,10 +202,11 @@ TEST(AgentTest, PublishesNavThenPacedEpochsAndWritesItsSolutions) {
     EXPECT_LT(raw[k].reception_s, due_s + 0.25) << "epoch " << k << " late";
   }
 
-  // Its own solutions, every method, every epoch; not the other agent's.
+  // Its own solutions, every method, every epoch; the other agent's never reach it (its
+  // reader's content filter, applied by the server's writer).
   const SolutionCounts c = agent->solution_counts();
   EXPECT_EQ(c.written, static_cast<std::size_t>(kEpochs) * kNumMethods);
-  EXPECT_EQ(c.other_agents, static_cast<std::size_t>(kEpochs));
+  EXPECT_EQ(c.other_agents, 0u);
   EXPECT_EQ(agent->CloseFiles(), "");
   for (const std::string_view m : dds::kSolutionMethods) {
     const auto pos = gnss::ReadPosFile((dir / ("RX1-" + std::string(m) + ".pos")).string());

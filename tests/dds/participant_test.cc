@@ -14,6 +14,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -225,8 +226,26 @@ TEST_F(DdsParticipant, QosIsTheDocumentedOne) {
   EXPECT_EQ(nav.history().depth, 1);
   EXPECT_EQ(nav.liveliness().lease_duration, ::eprosima::fastrtps::Duration_t(2.0));
   EXPECT_EQ(ReaderQos(Topic::kStatus).durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
-  EXPECT_EQ(WriterQos(Topic::kSolution).durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  const fdds::DataWriterQos solution = WriterQos(Topic::kSolution);
+  EXPECT_EQ(solution.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
+  // Room reserved for every sample the history can hold (Fast DDS grows its per-reader lists
+  // one entry at a time beyond), payloads allocated as used, no heartbeat after every sample.
+  EXPECT_EQ(solution.resource_limits().max_instances, 256 * 6);
+  EXPECT_EQ(solution.resource_limits().allocated_samples, 256 * 6 * 10);
+  EXPECT_EQ(solution.endpoint().history_memory_policy,
+            ::eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE);
+  EXPECT_TRUE(solution.reliable_writer_qos().disable_heartbeat_piggyback);
+  EXPECT_EQ(solution.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_EQ(solution.reliable_writer_qos().times.heartbeatPeriod,
+            ::eprosima::fastrtps::Duration_t(0.05));
+  EXPECT_EQ(raw.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);
+  EXPECT_FALSE(WriterQos(Topic::kRaw).reliable_writer_qos().disable_heartbeat_piggyback);
+  EXPECT_EQ(ReaderQos(Topic::kSolution).resource_limits().allocated_samples, 10);
+  EXPECT_FALSE(WriterQos(Topic::kNav).reliable_writer_qos().disable_heartbeat_piggyback);
   EXPECT_EQ(QosOptions{}.Validate(), "");
+  QosOptions many;
+  many.max_agents = kMaxAgentsLimit + 1;
+  EXPECT_EQ(many.Validate(), "QosOptions::max_agents = 10001, must be in [1, 10000]");
   // Across hosts, explicitly: Fast DDS's builtin transports (every interface, multicast).
   ParticipantOptions lan;
   lan.transport = TransportMode::kAllInterfaces;
@@ -276,9 +295,11 @@ TEST_F(DdsParticipant, XmlProfileMatchesTheQosBuiltInCode) {
     SCOPED_TRACE(q == &xml ? "xml" : "code");
     EXPECT_FALSE(q->transport().use_builtin_transports);
     ASSERT_EQ(q->transport().user_transports.size(), 2u);
-    EXPECT_NE(dynamic_cast<const ::eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
-                  q->transport().user_transports[0].get()),
-              nullptr);
+    const auto* shm = dynamic_cast<const ::eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+        q->transport().user_transports[0].get());
+    ASSERT_NE(shm, nullptr);
+    EXPECT_EQ(shm->segment_size(), kShmSegmentBytes);
+    EXPECT_EQ(shm->port_queue_capacity(), kShmPortQueueMessages);
     const auto* udp = dynamic_cast<const ::eprosima::fastdds::rtps::UDPv4TransportDescriptor*>(
         q->transport().user_transports[1].get());
     ASSERT_NE(udp, nullptr);
@@ -298,6 +319,52 @@ TEST_F(DdsParticipant, XmlProfileMatchesTheQosBuiltInCode) {
     EXPECT_EQ(builtin.discovery_config.leaseDuration_announcementperiod,
               ::eprosima::fastrtps::Duration_t(1.0));
   }
+}
+
+// A reader made with an agent range gets only those agents' solutions: the writer's process
+// filters (kAgentFilterClass is registered on both sides). Ranges are checked.
+TEST_F(DdsParticipant, AFilteredSolutionReaderGetsOnlyItsAgents) {
+  EXPECT_EQ((AgentRange{"RX2", ""}.Validate()), "");
+  EXPECT_EQ((AgentRange{"RX2", "RX1"}.Validate()),
+            "AgentRange: last 'RX1' sorts before first 'RX2'");
+  EXPECT_NE((AgentRange{"../x", ""}.Validate().find("AgentRange::first")), std::string::npos);
+  EXPECT_TRUE((AgentRange{"RX2", "RX4"}.Contains("RX3")));
+  EXPECT_FALSE((AgentRange{"RX2", "RX4"}.Contains("RX5")));
+  EXPECT_EQ((AgentRange{"RX2", "RX4"}.Expression()), "agent_id BETWEEN %0 AND %1");
+  EXPECT_EQ((AgentRange{"RX2", ""}.Parameters()), std::vector<std::string>{"'RX2'"});
+
+  auto server = Make(Options("canyon-test-server"));
+  auto agents = Make(Options("canyon-test-agents"));
+  ASSERT_TRUE(server && agents);
+  auto writer = WriterOf<msg::Solution>(*server);
+  auto one = agents->CreateSolutionReader({"RX2", ""});
+  auto some = agents->CreateSolutionReader({"RX3", "RX4"});
+  auto all = ReaderOf<msg::Solution>(*agents);
+  ASSERT_TRUE(one.ok()) << one.error;
+  ASSERT_TRUE(some.ok()) << some.error;
+  EXPECT_FALSE(agents->CreateSolutionReader({"RX4", "RX3"}).ok());
+  ASSERT_TRUE(writer->WaitForReaders(3, 5.0));
+  collab::ReceiverEpochResult r;
+  r.rx_time = testing::TestEpochTime();
+  for (const char* id : {"RX1", "RX2", "RX3", "RX4", "RX5"}) {
+    r.id = id;
+    for (const std::string_view method : kSolutionMethods) {
+      const Result<msg::Solution> m = ToSolutionMessage(r, method);
+      ASSERT_TRUE(m.ok()) << m.error;
+      EXPECT_EQ(writer->Write(m.value), "");
+    }
+  }
+  const auto ids = [](const std::vector<Sample<msg::Solution>>& samples) {
+    std::map<std::string, int> out;
+    for (const Sample<msg::Solution>& s : samples) ++out[s.data.agent_id().to_string()];
+    return out;
+  };
+  EXPECT_EQ(ids(TakeAtLeast(*all, 30, 5.0)),
+            (std::map<std::string, int>{{"RX1", 6}, {"RX2", 6}, {"RX3", 6}, {"RX4", 6}, {"RX5", 6}}));
+  // Whatever else would have come has had the time to.
+  EXPECT_EQ(ids(TakeAtLeast(*one.value, 7, 1.0)), (std::map<std::string, int>{{"RX2", 6}}));
+  EXPECT_EQ(ids(TakeAtLeast(*some.value, 13, 0.5)),
+            (std::map<std::string, int>{{"RX3", 6}, {"RX4", 6}}));
 }
 
 // A raw epoch of 60 satellites and navigation data of 32 ephemerides arrive intact, between a

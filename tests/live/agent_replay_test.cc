@@ -34,7 +34,9 @@ void ExpectExactReplay(const CapturedReplay& r,
   for (const gnss::ObsEpoch& e : file.value.epochs) {
     if (e.has_time && e.IsObservation()) epochs.push_back(&e);
   }
-  ASSERT_EQ(r.raw.size(), epochs.size()) << r.output;
+  std::string received;  // the sequence numbers that came, for the failure message
+  for (const msg::RawEpoch& m : r.raw) received += " " + std::to_string(m.sequence_number());
+  ASSERT_EQ(r.raw.size(), epochs.size()) << "received:" << received << "\n" << r.output;
   dds::RawEpochHeader h;
   h.agent_id = agent_id;
   h.receiver_model = file.value.header.receiver_type;

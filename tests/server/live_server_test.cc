@@ -8,8 +8,10 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -223,6 +225,86 @@ TEST_F(LiveServerTest, ASolverThatThrowsCostsItsEpochOnly) {
   fs::remove_all(out);
 }
 
+// A stand-in for a per-agent solver: a position that depends on the agent, the epoch and its
+// measurements, different for ls and wls-fde, none for the collaborative methods.
+collab::ReceiverEpochResult StandInAgentSolve(const collab::ReceiverEpochInput& in) {
+  collab::ReceiverEpochResult r;
+  r.id = in.id;
+  r.rx_time = in.rx_time;
+  double h = 0.0;
+  for (const char c : in.id) h = std::fmod(h * 31.0 + static_cast<double>(c), 997.0);
+  r.ls.status = gnss::SppStatus::kConverged;
+  r.ls.rx_pos_ecef = Eigen::Vector3d(-2418000.0 + h,
+                                     5385000.0 + static_cast<double>(in.measurements.size()),
+                                     2405000.0 + in.rx_time.Tow_s() * 1e-3);
+  r.aided.initial = r.ls;
+  r.aided.initial.rx_pos_ecef.x() += 1.25;
+  r.aided.solution = r.aided.initial;
+  r.sdm_pos_ecef = r.ls.rx_pos_ecef;
+  return r;
+}
+
+// The log's rows without their last column (the latency, which varies from run to run).
+std::vector<std::string> RowsWithoutLatency(const fs::path& log) {
+  std::vector<std::string> out;
+  std::istringstream in(testing::ReadWholeFile(log));
+  for (std::string line; std::getline(in, line);) out.push_back(line.substr(0, line.rfind(',')));
+  return out;
+}
+
+// Eight agents, four epochs: the per-agent solver on three threads (each agent published as
+// soon as it is solved) writes the log the serial epoch solver writes, row for row: agents in
+// id order within an epoch, epochs in order.
+TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
+  constexpr int kAgents = 8, kEpochs = 4;
+  const auto run = [&](const std::string& name, bool parallel) {
+    const fs::path out = TempDir(name);
+    LiveServerOptions o = Options(out, kAgents, 5.0);
+    o.solve_threads = parallel ? 3 : 1;
+    auto created =
+        parallel ? LiveServer::CreatePerAgent(
+                       o, {}, [](const collab::ReceiverEpochInput& in, const gnss::NavData&) {
+                         return StandInAgentSolve(in);
+                       })
+                 : LiveServer::Create(o,
+                                      {},
+                                      [](std::span<const collab::ReceiverEpochInput> inputs,
+                                         const gnss::NavData&) {
+                                        std::vector<collab::ReceiverEpochResult> results;
+                                        for (const auto& in : inputs) {
+                                          results.push_back(StandInAgentSolve(in));
+                                        }
+                                        return results;
+                                      });
+    EXPECT_TRUE(created.ok()) << created.error;
+    if (!created.ok()) return std::vector<std::string>{};
+    RunningServer running(std::move(created.value));
+    std::vector<std::unique_ptr<FakeAgent>> agents;
+    for (int i = kAgents - 1; i >= 0; --i) {  // joined and published in reverse id order
+      agents.push_back(std::make_unique<FakeAgent>("RX" + std::to_string(i), TestDomainId()));
+    }
+    for (auto& a : agents) EXPECT_TRUE(a->writer->WaitForReaders(1, 10.0));
+    for (int k = 0; k < kEpochs; ++k) {
+      for (auto& a : agents) EXPECT_EQ(a->Publish(k), "");
+    }
+    const std::size_t rows = 1 + kAgents * kEpochs * 6;
+    EXPECT_TRUE(WaitFor(10.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == rows; }));
+    running.Stop();
+    EXPECT_EQ(running.summary.stats.epochs_processed, static_cast<std::uint64_t>(kEpochs));
+    EXPECT_EQ(running.summary.stats.solutions_published,
+              static_cast<std::uint64_t>(kAgents * kEpochs * 6));
+    std::vector<std::string> log = RowsWithoutLatency(out / "server-log.csv");
+    fs::remove_all(out);
+    return log;
+  };
+  const std::vector<std::string> serial = run("serial", false);
+  const std::vector<std::string> parallel = run("parallel", true);
+  ASSERT_EQ(serial.size(), 1u + kAgents * kEpochs * 6);
+  EXPECT_EQ(parallel, serial);
+  EXPECT_EQ(serial[1].substr(0, serial[1].find(',')), "RX0");
+  EXPECT_NE(serial[1].find(",ls,1,"), std::string::npos) << serial[1];
+}
+
 TEST_F(LiveServerTest, OptionsAreChecked) {
   EXPECT_EQ(LiveServerOptions{}.Validate(), "");
   LiveServerOptions o;
@@ -242,6 +324,11 @@ TEST_F(LiveServerTest, OptionsAreChecked) {
                }).ok());
   EXPECT_EQ(LiveServer::Create(LiveServerOptions{}, {}, nullptr).error,
             "LiveServer: no solve function");
+  EXPECT_EQ(LiveServer::CreatePerAgent(LiveServerOptions{}, {}, nullptr).error,
+            "LiveServer: no solve function");
+  o = {};
+  o.solve_threads = 0;
+  EXPECT_EQ(o.Validate(), "LiveServerOptions::solve_threads = 0, must be in [1, 64]");
 }
 
 TEST_F(LiveServerTest, IdsArePrintedHarmlessly) {

@@ -172,7 +172,9 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
                       "--wait-ms",
                       "500",
                       "--threads",
-                      "2"},
+                      "2",
+                      "--max-agents",
+                      "512"},
                      WorkDir() / "server-stderr.txt"));
   ASSERT_GT(server.pid(), 0);
 
@@ -450,6 +452,13 @@ TEST_F(ServerCliTest, BadUsageAndInputGiveTheirExitCodes) {
   r = RunCommand(Canyon("server" + scenario + " --wait-ms -5"));
   EXPECT_EQ(r.exit_code, 64);
   EXPECT_NE(r.err.find("--wait-ms: must be in [0, 60000]"), std::string::npos) << r.err;
+  r = RunCommand(Canyon("server" + scenario + " --max-agents 0"));
+  EXPECT_EQ(r.exit_code, 64);
+  EXPECT_NE(r.err.find("--max-agents: must be in [1, 10000], got 0"), std::string::npos) << r.err;
+  r = RunCommand(Canyon("server" + scenario + " --max-agents 10001"));
+  EXPECT_EQ(r.exit_code, 64);
+  EXPECT_NE(r.err.find("--max-agents: must be in [1, 10000], got 10001"), std::string::npos)
+      << r.err;
   r = RunCommand(Canyon("server" + scenario + " --domain 233"));
   EXPECT_EQ(r.exit_code, 64);
   r = RunCommand(Canyon("server" + scenario + " --transport carrier-pigeon"));

@@ -237,6 +237,10 @@ void PrintSummary(const AgentArgs& a,
       m.nav_ephemerides,
       m.nav_note.c_str(),
       r.stopped ? "; stopped early" : "");
+  if (!r.stopped && !r.acknowledged && r.published > 0) {
+    std::printf("%s %s: not every raw epoch was acknowledged by the readers within %g s\n",
+                kCmd, a.id.c_str(), agent::kAcknowledgmentWait_s);
+  }
   std::string by_method;
   for (std::size_t i = 0; i < agent::kNumMethods; ++i) {
     by_method += (i ? ", " : "") + std::string(dds::kSolutionMethods[i]) + " " +

@@ -49,6 +49,7 @@ struct ServerCliArgs {
   double wait_ms = 200.0;
   double exit_when_idle_s = 0.0;
   int threads = 0;
+  int max_agents = dds::QosOptions{}.max_agents;
   bool quiet = false;
 };
 
@@ -92,6 +93,10 @@ std::string CheckUsage(const ServerCliArgs& a) {
   if (!(a.wait_ms >= 0.0 && a.wait_ms <= 60000.0)) return "--wait-ms: must be in [0, 60000]";
   if (!(a.exit_when_idle_s >= 0.0)) return "--exit-when-idle-s: must be >= 0 (0 = never)";
   if (a.threads < 0) return "--threads: must be >= 0 (0 = all hardware threads)";
+  if (a.max_agents < 1 || a.max_agents > dds::kMaxAgentsLimit) {
+    return "--max-agents: must be in [1, " + std::to_string(dds::kMaxAgentsLimit) + "], got " +
+           std::to_string(a.max_agents);
+  }
   if (a.out_dir.empty()) return "--out: must name a folder";
   return "";
 }
@@ -245,6 +250,7 @@ int RunServer(const ServerCliArgs& a) {
   o.participant.domain_id = a.domain;
   o.participant.transport = *dds::TransportModeFromString(a.transport);
   o.participant.name = a.server_id;
+  o.participant.qos.max_agents = a.max_agents;
   o.server_id = a.server_id;
   o.out_dir = a.out_dir;
   o.assembler.expected_agents = a.expect_agents;
@@ -339,6 +345,11 @@ void RegisterServer(CLI::App& app, CommandRegistry& registry) {
                   "stop after this long without samples (s); 0 = never")
       ->capture_default_str();
   sub->add_option("--threads", args->threads, "threads, 0 = all hardware threads (same output)")
+      ->capture_default_str();
+  sub->add_option("--max-agents",
+                  args->max_agents,
+                  "agents the DDS readers keep at once (raw epochs; solutions: 6 per agent), "
+                  "1.." + std::to_string(dds::kMaxAgentsLimit))
       ->capture_default_str();
   sub->add_flag("-q,--quiet", args->quiet, "nothing on stderr but errors");
   sub->final_callback([&registry, args] { registry.Set([args] { return RunServer(*args); }); });

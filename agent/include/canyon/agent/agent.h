@@ -52,7 +52,11 @@ struct PublishReport {
   bool stopped = false;              // a stop request ended it early
   bool last_epoch_complete = false;  // every method's solution of the last epoch arrived
   double linger_s = 0.0;             // time spent waiting for solutions after the last epoch
+  // Every raw epoch acknowledged by every matched reader before the linger (at most
+  // kAcknowledgmentWait_s): an agent that exits at once still delivers its last epoch.
+  bool acknowledged = false;
 };
+inline constexpr double kAcknowledgmentWait_s = 2.0;
 inline constexpr double kLateEpoch_s = 0.05;
 
 class Agent {

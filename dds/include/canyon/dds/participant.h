@@ -37,6 +37,11 @@ std::optional<TransportMode> TransportModeFromString(std::string_view name);
 // user unicast port of participant 0 passes 65535.
 inline constexpr int kMaxDomainId = 232;
 
+// The shared-memory transport of TransportMode::kLoopback (and of the XML profile): a segment
+// of 8 MiB per participant and 8192 messages per listening port (docs/dds.md, "Load").
+inline constexpr std::uint32_t kShmSegmentBytes = 8u << 20;
+inline constexpr std::uint32_t kShmPortQueueMessages = 8192;
+
 struct ParticipantOptions {
   int domain_id = 0;
   TransportMode transport = TransportMode::kLoopback;
@@ -92,6 +97,10 @@ class Writer {
   int MatchedReaders() const;
   // True once at least `count` readers are matched; false after timeout_s.
   bool WaitForReaders(int count, double timeout_s) const;
+  // True once every matched reliable reader has acknowledged every sample written so far;
+  // false after timeout_s. A process that exits right after its last write calls it first:
+  // deleting a writer does not wait for its samples to be delivered.
+  bool WaitForAcknowledgments(double timeout_s) const;
 
  private:
   friend class Participant;
@@ -143,6 +152,27 @@ class Reader {
   std::unique_ptr<detail::ReaderState<Msg>> state_;
 };
 
+// The agents whose solutions a filtered reader takes (Participant::CreateSolutionReader): the
+// ids from `first` to `last` in byte order, both included; `last` empty: `first` alone.
+struct AgentRange {
+  std::string first;
+  std::string last;
+
+  // "" or why not: ids that validate (validate.h), last not before first.
+  std::string Validate() const;
+  bool Contains(std::string_view id) const;
+  // The filter expression and its parameters, in the DDS SQL form (DDS 1.4, Annex B):
+  // "agent_id = %0" or "agent_id BETWEEN %0 AND %1", string parameters in quotes.
+  std::string Expression() const;
+  std::vector<std::string> Parameters() const;
+};
+
+// The name of canyon's content filter class (registered on every Participant): Fast DDS's
+// builtin SQL filter needs type objects, which the generated types do not carry, and a
+// writer filters for a reader only with a filter class registered on its own side too, so
+// that a filtered-out sample never leaves the writer's process.
+inline constexpr const char* kAgentFilterClass = "CANYON_AGENT_RANGE";
+
 class Participant {
  public:
   // The participant, or why it could not be made (invalid options, an unreadable profile, a
@@ -157,11 +187,17 @@ class Participant {
   Result<std::unique_ptr<Writer<Msg>>> CreateWriter();
   template <typename Msg>
   Result<std::unique_ptr<Reader<Msg>>> CreateReader();
+  // A reader of rt/canyon/solution that takes only the solutions of `agents`, through a
+  // content filtered topic: the server's writer sends it nothing else (an agent does not
+  // receive every other agent's solutions).
+  Result<std::unique_ptr<Reader<msg::Solution>>> CreateSolutionReader(const AgentRange& agents);
 
   const ParticipantOptions& options() const;
 
  private:
   explicit Participant(std::shared_ptr<detail::ParticipantHandle> handle);
+  template <typename Msg>
+  Result<std::unique_ptr<Reader<Msg>>> CreateReaderOf(const AgentRange* agents);
   std::shared_ptr<detail::ParticipantHandle> handle_;
 };
 

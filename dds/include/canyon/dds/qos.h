@@ -25,6 +25,9 @@ enum class Topic { kRaw, kNav, kSolution, kStatus };
 std::string_view TopicName(Topic topic);  // "rt/canyon/raw", "rt/canyon/nav", ...
 std::string_view TypeName(Topic topic);   // "canyon::msg::dds_::RawEpoch_", ...
 
+// The largest QosOptions::max_agents accepted.
+inline constexpr int kMaxAgentsLimit = 10000;
+
 struct QosOptions {
   // Raw epochs and solutions kept per instance, for a reader that falls behind or a sample
   // repaired late: 10 epochs are 10 s at 1 Hz.
@@ -38,6 +41,11 @@ struct QosOptions {
   // How often a writer's liveliness and its reliable heartbeat are sent (< the lease).
   double liveliness_announcement_s = 0.5;
   double heartbeat_period_s = 0.5;
+  // The solution writer's: Fast DDS 2.9 removes the samples every reader acknowledged (a
+  // volatile writer) newest first, each by a linear search of its history, so the cost of an
+  // acknowledgement grows with the square of what it covers; acknowledged every 50 ms, a
+  // burst of 6000 solutions comes in small batches.
+  double solution_heartbeat_period_s = 0.05;
 
   // "" or the first invalid member.
   std::string Validate() const;

@@ -10,10 +10,15 @@
 // signal handler) or after exit_when_idle_s without samples, processing its open epochs and
 // flushing its logs first.
 //
-// Two threads: the caller's (Run) takes samples, validates and assembles them and publishes
-// the status; a worker solves the released epochs in order and publishes their solutions, so
-// that a slow solve never leaves samples waiting in DDS's bounded history (qos.h: 10 epochs
-// per agent).
+// Threads: the caller's (Run) takes samples, validates and assembles them and publishes the
+// status; a worker solves the released epochs in order and publishes their solutions, so that
+// a slow solve never leaves samples waiting in DDS's bounded history (qos.h: 10 epochs per
+// agent). With an AgentSolveFunction and solve_threads > 1 the worker has helpers: the agents
+// of an epoch are solved in parallel and each agent's solutions are published as soon as it is
+// solved (by one thread at a time: the writer takes one sample at a time anyway). With a
+// SolveFunction (the collaborative methods need every agent of the epoch) the epoch is solved
+// whole, then published. The log lists an epoch's agents in id order either way: rows are
+// buffered per agent.
 //
 // The library does not know the city: tools/ hands in the solver (SolveFunction), a lambda
 // around collab::CollaborativeSolver with the options `canyon run` uses.
@@ -44,6 +49,13 @@ namespace canyon::server {
 using SolveFunction = std::function<std::vector<collab::ReceiverEpochResult>(
     std::span<const collab::ReceiverEpochInput> inputs, const gnss::NavData& nav)>;
 
+// Solves one agent's epoch on its own, for solvers whose agents do not depend on each other
+// (no collaborative method): the agents of an epoch can then be solved in parallel. Called
+// from several threads at once (LiveServerOptions::solve_threads), so it must be safe to. It
+// may throw: that agent then gets no solution, and the server counts it and goes on.
+using AgentSolveFunction = std::function<collab::ReceiverEpochResult(
+    const collab::ReceiverEpochInput& input, const gnss::NavData& nav)>;
+
 struct LiveServerOptions {
   dds::ParticipantOptions participant;      // domain id, transport (loopback by default)
   std::string server_id = "canyon-server";  // the key of its status; a valid id (validate.h)
@@ -61,6 +73,9 @@ struct LiveServerOptions {
   // (s); at most 0.1.
   double poll_s = 0.05;
   std::size_t latency_window = 4096;  // latencies the percentiles are taken over
+  // Threads that solve the agents of an epoch with an AgentSolveFunction, the worker
+  // included: 1 is the worker alone; at most 64. The solutions do not depend on it.
+  int solve_threads = 1;
   // Rejections logged per kind; the rest are counted only (a flood cannot fill the disk).
   std::size_t max_logged_rejections_per_kind = 1000;
   bool quiet = false;  // nothing on stderr but errors
@@ -88,6 +103,11 @@ class LiveServer {
   static dds::Result<std::unique_ptr<LiveServer>> Create(const LiveServerOptions& options,
                                                          gnss::NavData file_nav,
                                                          SolveFunction solve);
+  // The same with a solver of one agent at a time (solved on solve_threads threads). A name
+  // of its own: a lambda or nullptr would fit both function types.
+  static dds::Result<std::unique_ptr<LiveServer>> CreatePerAgent(const LiveServerOptions& options,
+                                                         gnss::NavData file_nav,
+                                                         AgentSolveFunction solve_agent);
   ~LiveServer();
   LiveServer(const LiveServer&) = delete;
   LiveServer& operator=(const LiveServer&) = delete;
@@ -102,6 +122,10 @@ class LiveServer {
  private:
   struct State;
   explicit LiveServer(std::unique_ptr<State> state);
+  static dds::Result<std::unique_ptr<LiveServer>> Make(const LiveServerOptions& options,
+                                                       gnss::NavData file_nav,
+                                                       SolveFunction solve,
+                                                       AgentSolveFunction solve_agent);
   std::unique_ptr<State> state_;
 };
 
