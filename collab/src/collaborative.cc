@@ -346,17 +346,11 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
   std::vector<std::optional<Eigen::Vector3d>> static_helper_enu(n);
   for (std::size_t i = 0; i < n; ++i) {
     if (!out[i].helper_fix || !options_.static_receivers.count(out[i].id)) continue;
-    StaticHelper& h = static_helper_[out[i].id];
-    if (h.weight > 0) {
-      const double decay =
-          std::exp(-std::max(0.0, out[i].rx_time - h.last) / options_.static_memory_s);
-      h.sum_enu *= decay;
-      h.weight *= decay;
-    }
-    h.sum_enu += aided_.matcher().frame().EnuFromEcef(out[i].helper_fix->rx_pos_ecef);
-    h.weight += 1.0;
-    h.last = out[i].rx_time;
-    static_helper_enu[i] = h.sum_enu / h.weight;
+    DecayingMean<Eigen::Vector3d>& h =
+        static_helper_.try_emplace(out[i].id, Eigen::Vector3d::Zero()).first->second;
+    static_helper_enu[i] =
+        h.Add(aided_.matcher().frame().EnuFromEcef(out[i].helper_fix->rx_pos_ecef), out[i].rx_time,
+              options_.static_memory_s);
   }
   const auto helps = [&](const ReceiverEpochResult& r) { return r.helper_fix.has_value(); };
   const auto helped = [&](const ReceiverEpochResult& r) {

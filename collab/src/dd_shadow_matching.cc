@@ -308,24 +308,15 @@ std::vector<double> StaticCostMemory::Update(std::span<const aiding::Candidate> 
   assert(candidates.size() == cost.size());
   std::vector<double> average(cost.size());
   for (std::size_t i = 0; i < candidates.size(); ++i) {
-    Point& p = points_[Key(candidates[i].pos_enu)];
-    if (p.weight > 0) {
-      const double decay = std::exp(-std::max(0.0, t - p.last) / time_constant_s_);
-      p.sum *= decay;
-      p.weight *= decay;
-    }
-    p.sum += cost[i];
-    p.weight += 1.0;
-    p.last = t;
-    average[i] = p.sum / p.weight;
+    DecayingMean<double>& p = points_.try_emplace(Key(candidates[i].pos_enu), 0.0).first->second;
+    average[i] = p.Add(cost[i], t, time_constant_s_);
   }
   ++epochs_;
   // Points left behind by the centre and forgotten: at most a search area's worth is kept
   // beyond the current one.
   if (points_.size() > 4 * candidates.size() + 1024) {
     std::erase_if(points_, [&](const auto& kv) {
-      return std::exp(-std::max(0.0, t - kv.second.last) / time_constant_s_) * kv.second.weight <
-             1e-3;
+      return kv.second.WeightAt(t, time_constant_s_) < 1e-3;
     });
   }
   return average;

@@ -221,12 +221,7 @@ class CollaborativeSolver {
   gnss::DoubleDifferenceSolver dd_;
   std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
   std::map<std::string, StaticCostMemory> static_memory_;  // of options_.static_receivers
-  struct StaticHelper {
-    Eigen::Vector3d sum_enu = Eigen::Vector3d::Zero();
-    double weight = 0.0;
-    gnss::GpsTime last;
-  };
-  std::map<std::string, StaticHelper> static_helper_;  // mesh ENU fixes, decayed sums
+  std::map<std::string, DecayingMean<Eigen::Vector3d>> static_helper_;  // mesh ENU fixes
 };
 
 }  // namespace canyon::collab

@@ -44,6 +44,8 @@
 // different models, one clock per constellation (common_clock = false).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <set>
 #include <span>
@@ -119,6 +121,34 @@ CostEstimate EstimateFromCosts(std::span<const aiding::Candidate> candidates,
                                std::span<const double> cost,
                                double tie);
 
+// A mean that forgets: a value added dt before the latest weighs exp(-dt / tau) against it.
+// Of a static receiver's costs per lattice point (StaticCostMemory) and of its fixes
+// (CollabOptions::static_receivers).
+template <typename T>
+struct DecayingMean {
+  T sum;
+  double weight = 0.0;
+  gnss::GpsTime last;
+
+  explicit DecayingMean(const T& zero) : sum(zero) {}
+  // Adds v at time t (not before the last) and returns the mean.
+  T Add(const T& v, const gnss::GpsTime& t, double tau_s) {
+    if (weight > 0) {
+      const double decay = std::exp(-std::max(0.0, t - last) / tau_s);
+      sum *= decay;
+      weight *= decay;
+    }
+    sum += v;
+    weight += 1.0;
+    last = t;
+    return sum / weight;
+  }
+  // The weight it would have at t.
+  double WeightAt(const gnss::GpsTime& t, double tau_s) const {
+    return std::exp(-std::max(0.0, t - last) / tau_s) * weight;
+  }
+};
+
 // The costs of a receiver known to stand still, averaged over time per lattice point: RTKLIB's
 // static positioning mode, for shadow matching. A single epoch of a receiver in a canyon with
 // three satellites in line of sight often has near-equal modes tens of metres apart, and a
@@ -143,11 +173,6 @@ class StaticCostMemory {
   std::size_t points() const { return points_.size(); }
 
  private:
-  struct Point {
-    double sum = 0.0;
-    double weight = 0.0;
-    gnss::GpsTime last;
-  };
   std::int64_t Key(const Eigen::Vector3d& pos_enu) const;
 
   double spacing_m_;
@@ -155,7 +180,7 @@ class StaticCostMemory {
   Eigen::Vector2d centre_sum_en_ = Eigen::Vector2d::Zero();
   int centre_count_ = 0;
   int epochs_ = 0;
-  std::unordered_map<std::int64_t, Point> points_;
+  std::unordered_map<std::int64_t, DecayingMean<double>> points_;
 };
 
 // The helpers' layer two alone: which helpers DdShadowMatch drops and which of their
