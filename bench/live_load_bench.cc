@@ -1,17 +1,17 @@
 // The live server under load (docs/live.md, "Load"): one server process and P publisher
 // processes that multiplex N agents, copies of the five receivers of five-receivers.yaml (agent
 // i replays receiver RX(i mod 5 + 1)'s simulated epochs under its own id "S<site>-RX<k>"), at
-// 1 Hz in step; this process reads every solution back and measures, per agent epoch, the
-// end-to-end latency: the last of its six solutions received here minus the moment the epoch
-// was due to be published. A program, not a test (bench/README.md).
+// 1 Hz in step; the publishers read their agents' solutions back, and per agent epoch the
+// end-to-end latency is the arrival of its solution message (all six methods) minus the moment
+// the epoch was due to be published. A program, not a test (bench/README.md).
 //
 //   live_load_bench [--agents 100,200,400] [--search] [--work spp|none|sites|collab]
 //                   [--publishers 2] [--threads 2] [--seconds 20] [--run-dir DIR]
 //                   [--domain 180]
 //
 // --work says what the server does per agent epoch:
-//   none    nothing: the server's own cost (DDS in and out, validation, assembly, six
-//           solution messages per agent, the log);
+//   none    nothing: the server's own cost (DDS in and out, validation, assembly, one
+//           solution message per agent epoch, the log);
 //   spp     plus the WLS-FDE fix (gnss::SppSolver with canyon run's options) reported as ls,
 //           wls-fde, sdm and sdm-ne-wls;
 //   sites   the full pipeline of canyon run (LS, WLS-FDE, SDM, sdm-ne-wls, classes, CP-DD2CC,
@@ -201,7 +201,7 @@ std::pair<int, int> BlockOf(int index, int publishers, int n_agents) {
   return {edge(index), edge(index + 1)};  // [first, end)
 }
 
-// Per agent epoch: how many of its solutions arrived and when the last one did.
+// Per agent epoch: how many of its methods' solutions arrived and when the last one did.
 struct Seen {
   int count = 0;
   double last_s = 0.0;
@@ -212,7 +212,7 @@ void Record(SeenMap& seen, dds::Taken<msg::Solution>& taken, std::size_t& receiv
   const double now_s = NowUnix_s();
   for (auto& s : taken.samples) {
     Seen& x = seen[{s.data.agent_id().to_string(), dds::FromMessage(s.data.rx_time()).ns()}];
-    ++x.count;
+    x.count += static_cast<int>(s.data.methods().size());
     x.last_s = std::max(x.last_s, s.reception_time_s > 0 ? s.reception_time_s : now_s);
     ++received;
   }
@@ -242,7 +242,7 @@ int RunPublisher(const Args& a, int n_agents) {
   auto nav = p.value->CreateWriter<msg::NavData>();
   if (!raw.ok() || !nav.ok()) return 70;
   // Its own agents' solutions back, filtered by the server's writer (the bench process then
-  // reads none: no one process takes all 6N solutions a second).
+  // reads none: no one process takes all N solutions a second).
   std::unique_ptr<dds::Reader<msg::Solution>> solutions;
   if (a.read_back && !mine.empty()) {
     auto r = p.value->CreateSolutionReader({AgentId(first), AgentId(end - 1)});
@@ -278,7 +278,7 @@ int RunPublisher(const Args& a, int n_agents) {
     }
   }
   // Alive while the last ones are solved; with a reader, until all came back or 8 s.
-  const std::size_t expected = mine.size() * static_cast<std::size_t>(a.seconds) * 6;
+  const std::size_t expected = mine.size() * static_cast<std::size_t>(a.seconds);
   const double end_s = a.start_at + a.seconds + (solutions ? 8.0 : 3.0);
   while (NowUnix_s() < end_s && (!solutions || received < expected)) {
     read_until(std::min(end_s, NowUnix_s() + 0.1));
@@ -563,7 +563,7 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
     dds::Taken<msg::Solution> taken = solutions->Take();
     Record(seen, taken, received);
     status.value->Take();
-    if (received >= static_cast<std::size_t>(n) * a.seconds * 6) break;
+    if (received >= static_cast<std::size_t>(n) * a.seconds) break;
   }
   for (const pid_t pid : pubs) r.children_ok = WaitChild(pid, 40.0) == 0 && r.children_ok;
   if (publishers_read) {

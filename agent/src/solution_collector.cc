@@ -56,23 +56,25 @@ void SolutionCollector::Add(const msg::Solution& sample) {
     counts_.last_invalid = std::move(bad);
     return;
   }
-  // ValidateSolution knows the method.
-  const std::size_t m = *MethodIndex(sample.method().to_string());
-  const dds::AgentSolution s = dds::SolutionFromMessage(sample);
-  if (!seen_[m].insert(s.solution.time.ns()).second) {
-    ++counts_.duplicates;
-    return;
+  ++counts_.accepted;
+  for (const dds::AgentSolution& one : dds::SolutionsFromMessage(sample)) {
+    // ValidateSolution knows the method.
+    const std::size_t m = *MethodIndex(one.method);
+    if (!seen_[m].insert(one.solution.time.ns()).second) {
+      ++counts_.duplicates;
+      continue;
+    }
+    if (!one.has_position) {
+      ++counts_.without_position;
+      continue;
+    }
+    File& f = files_[m];
+    f.writer->Write(one.solution);
+    f.out.flush();
+    if (!f.out && write_error_.empty()) write_error_ = f.path;
+    ++counts_.written;
+    ++counts_.written_by_method[m];
   }
-  if (!s.has_position) {
-    ++counts_.without_position;
-    return;
-  }
-  File& f = files_[m];
-  f.writer->Write(s.solution);
-  f.out.flush();
-  if (!f.out && write_error_.empty()) write_error_ = f.path;
-  ++counts_.written;
-  ++counts_.written_by_method[m];
 }
 
 bool SolutionCollector::Complete(const gnss::GpsTime& time) const {

@@ -495,13 +495,9 @@ gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, do
 
 // ---- Solutions -----------------------------------------------------------------------------
 
-Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result,
-                                        std::string_view method) {
-  Result<msg::Solution> out;
-  if (result.id.size() > kIdCapacity) {
-    out.error = LengthError("agent_id", result.id.size(), kIdCapacity);
-    return out;
-  }
+Result<msg::MethodSolution> ToMethodSolution(const collab::ReceiverEpochResult& result,
+                                             std::string_view method) {
+  Result<msg::MethodSolution> out;
   const gnss::SppSolution& wls_fde = result.aided.initial;
   const gnss::SppSolution* spp = &wls_fde;
   std::optional<Eigen::Vector3d> pos;
@@ -549,9 +545,7 @@ Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& resul
   }
   if (!out.ok()) return out;
 
-  msg::Solution& m = out.value;
-  m.agent_id(result.id);
-  m.rx_time(ToMessage(result.rx_time));
+  msg::MethodSolution& m = out.value;
   m.method(std::string(method));
   // A position borrowed by a method whose own SPP had none is reported as converged, as canyon
   // run writes it (tools/src/run_command.cc, WithPosition).
@@ -562,41 +556,70 @@ Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& resul
   m.has_position(pos.has_value());
   if (pos) m.pos_ecef_m(ToArray(*pos));
   m.pos_cov_ecef_m2(RowMajor(spp->pos_cov_ecef));
-  m.predicted_class(static_cast<std::uint8_t>(result.predicted_class));
-  m.has_predicted_error(std::isfinite(result.predicted_error_m));
-  m.predicted_error_m(std::isfinite(result.predicted_error_m) ? result.predicted_error_m : 0.0);
   for (const gnss::SatId& s : spp->used) m.used().push_back(ToMessage(s));
   for (const gnss::SatId& s : excluded) m.excluded().push_back(ToMessage(s));
   for (const std::string& h : helpers) m.helpers().push_back(h);
   return out;
 }
 
-AgentSolution SolutionFromMessage(const msg::Solution& m) {
-  AgentSolution a;
-  a.agent_id = m.agent_id().to_string();
-  a.method = m.method().to_string();
-  a.has_position = m.has_position();
-  gnss::SppSolution& s = a.solution;
-  s.status = SppStatusFromName(m.spp_status().to_string());
-  // The status has a position exactly when the message has one (gnss::PosWriter writes the
-  // solutions whose status has a position).
-  if (a.has_position && !gnss::HasPosition(s.status)) s.status = gnss::SppStatus::kConverged;
-  if (!a.has_position && gnss::HasPosition(s.status)) s.status = gnss::SppStatus::kTooFewSatellites;
-  s.time = FromMessage(m.rx_time());
-  if (a.has_position) s.rx_pos_ecef = ToVector(m.pos_ecef_m());
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c)
-      s.pos_cov_ecef(r, c) = m.pos_cov_ecef_m2()[static_cast<std::size_t>(3 * r + c)];
+Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result) {
+  Result<msg::Solution> out;
+  if (result.id.size() > kIdCapacity) {
+    out.error = LengthError("agent_id", result.id.size(), kIdCapacity);
+    return out;
   }
-  for (const msg::SatelliteId& id : m.used()) s.used.push_back(FromMessage(id));
-  for (const msg::SatelliteId& id : m.excluded()) s.excluded.push_back(FromMessage(id));
-  a.collab_status = m.collab_status().to_string();
-  a.predicted_class = m.predicted_class() <= static_cast<std::uint8_t>(aiding::ErrorClass::kBad)
-                          ? static_cast<aiding::ErrorClass>(m.predicted_class())
-                          : aiding::ErrorClass::kBad;
-  if (m.has_predicted_error()) a.predicted_error_m = m.predicted_error_m();
-  for (const auto& h : m.helpers()) a.helpers.push_back(h.to_string());
-  return a;
+  static_assert(std::size(kSolutionMethods) <= kMethodSolutionCapacity);
+  msg::Solution& m = out.value;
+  m.agent_id(result.id);
+  m.rx_time(ToMessage(result.rx_time));
+  m.predicted_class(static_cast<std::uint8_t>(result.predicted_class));
+  m.has_predicted_error(std::isfinite(result.predicted_error_m));
+  m.predicted_error_m(std::isfinite(result.predicted_error_m) ? result.predicted_error_m : 0.0);
+  m.methods().reserve(std::size(kSolutionMethods));
+  for (const std::string_view method : kSolutionMethods) {
+    Result<msg::MethodSolution> one = ToMethodSolution(result, method);
+    if (!one.ok()) {
+      out.error = std::string(method) + ": " + one.error;
+      return out;
+    }
+    m.methods().push_back(std::move(one.value));
+  }
+  return out;
+}
+
+std::vector<AgentSolution> SolutionsFromMessage(const msg::Solution& message) {
+  std::vector<AgentSolution> out;
+  out.reserve(message.methods().size());
+  for (const msg::MethodSolution& m : message.methods()) {
+    AgentSolution& a = out.emplace_back();
+    a.agent_id = message.agent_id().to_string();
+    a.method = m.method().to_string();
+    a.has_position = m.has_position();
+    gnss::SppSolution& s = a.solution;
+    s.status = SppStatusFromName(m.spp_status().to_string());
+    // The status has a position exactly when the message has one (gnss::PosWriter writes the
+    // solutions whose status has a position).
+    if (a.has_position && !gnss::HasPosition(s.status)) s.status = gnss::SppStatus::kConverged;
+    if (!a.has_position && gnss::HasPosition(s.status)) {
+      s.status = gnss::SppStatus::kTooFewSatellites;
+    }
+    s.time = FromMessage(message.rx_time());
+    if (a.has_position) s.rx_pos_ecef = ToVector(m.pos_ecef_m());
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        s.pos_cov_ecef(r, c) = m.pos_cov_ecef_m2()[static_cast<std::size_t>(3 * r + c)];
+    }
+    for (const msg::SatelliteId& id : m.used()) s.used.push_back(FromMessage(id));
+    for (const msg::SatelliteId& id : m.excluded()) s.excluded.push_back(FromMessage(id));
+    a.collab_status = m.collab_status().to_string();
+    a.predicted_class =
+        message.predicted_class() <= static_cast<std::uint8_t>(aiding::ErrorClass::kBad)
+            ? static_cast<aiding::ErrorClass>(message.predicted_class())
+            : aiding::ErrorClass::kBad;
+    if (message.has_predicted_error()) a.predicted_error_m = message.predicted_error_m();
+    for (const auto& h : m.helpers()) a.helpers.push_back(h.to_string());
+  }
+  return out;
 }
 
 // ---- Server status -------------------------------------------------------------------------

@@ -143,7 +143,7 @@ std::optional<std::string_view> LeadingAgentId(const frtps::rtps::SerializedPayl
   return std::string_view(reinterpret_cast<const char*>(d + 8), n - 1);
 }
 
-class AgentRangeFilter : public fdds::IContentFilter {
+class AgentRangeFilter final : public fdds::IContentFilter {
  public:
   AgentRange range;
   bool evaluate(const SerializedPayload& payload,
@@ -624,7 +624,12 @@ Taken<Msg> Reader<Msg>::Take() {
 
 template <typename Msg>
 bool Reader<Msg>::WaitForData(double timeout_s) {
-  return WaitUntil(timeout_s, [&] { return state_->reader->get_unread_count() > 0; });
+  // Woken by the sample's arrival (a condition variable in Fast DDS), not by polling: a
+  // poll's period was added to every hop of the live system.
+  if (state_->reader->get_unread_count() > 0) return true;
+  if (!(timeout_s > 0.0)) return false;
+  return state_->reader->wait_for_unread_message(frtps::Duration_t(timeout_s)) ||
+         state_->reader->get_unread_count() > 0;
 }
 
 template <typename Msg>

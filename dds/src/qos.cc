@@ -29,8 +29,8 @@ TopicPolicy PolicyOf(Topic topic, const QosOptions& o) {
     case Topic::kNav:
       return {fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 16};
     case Topic::kSolution:
-      // One instance per agent and method (six methods, convert.h kSolutionMethods).
-      return {fdds::VOLATILE_DURABILITY_QOS, o.solution_history_depth, o.max_agents * 6};
+      // One instance per agent (a sample holds all its methods).
+      return {fdds::VOLATILE_DURABILITY_QOS, o.solution_history_depth, o.max_agents};
     case Topic::kStatus:
       return {fdds::TRANSIENT_LOCAL_DURABILITY_QOS, 1, 16};
   }
@@ -127,7 +127,7 @@ fdds::DataWriterQos WriterQos(Topic topic, const QosOptions& options) {
     // A reliable writer keeps, per matched reader, a list of the samples that reader has not
     // acknowledged yet, which Fast DDS 2.9 reserves at allocated_samples entries and grows
     // one entry at a time beyond, copying the list (ReaderProxy::add_change): with a burst
-    // of thousands of samples per second (six solutions of every agent at once) that copying
+    // of thousands of samples per second (the solutions of every agent at once) that copying
     // took 2/3 of the server's time at 600 agents and never caught up (a reader that falls
     // behind makes the list longer than any reservation short of the whole history). Room
     // for every sample the history can hold avoids it: 72 bytes an entry per matched reader,

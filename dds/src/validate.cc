@@ -1,9 +1,10 @@
 #include "canyon/dds/validate.h"
 
+#include <algorithm>
 #include <cmath>
-#include <set>
+#include <cstdint>
 #include <sstream>
-#include <tuple>
+#include <type_traits>
 
 #include "canyon/dds/convert.h"
 #include "canyon/gnss/sat_id.h"
@@ -33,19 +34,37 @@ std::string CheckTime(const msg::GnssTime& t, const std::string& field) {
   return "";
 }
 
-std::string CheckFinite(double x, const std::string& field) {
-  return std::isfinite(x) ? "" : field + " = " + Num(x) + ", must be finite";
+// A field's name: a string, or a function that makes it, called only for an error message (a
+// server validates tens of thousands of measurements a second, nearly all of them valid).
+template <typename Name>
+std::string FieldName(const Name& name) {
+  if constexpr (std::is_invocable_v<const Name&>) {
+    return name();
+  } else {
+    return std::string(name);
+  }
 }
 
-std::string CheckRange(
-    double x, double lo, double hi, const std::string& field, std::string_view unit) {
+template <typename Name>
+std::string CheckFinite(double x, const Name& field) {
+  return std::isfinite(x) ? "" : FieldName(field) + " = " + Num(x) + ", must be finite";
+}
+
+template <typename Name>
+std::string CheckRange(double x, double lo, double hi, const Name& field, std::string_view unit) {
   if (x >= lo && x <= hi) return "";
-  return field + " = " + Num(x) + ", must be in [" + Num(lo) + ", " + Num(hi) + "]" +
+  return FieldName(field) + " = " + Num(x) + ", must be in [" + Num(lo) + ", " + Num(hi) + "]" +
          (unit.empty() ? "" : " " + std::string(unit));
 }
 
 // "" or why s is no satellite of a known constellation.
-std::string CheckSatellite(const msg::SatelliteId& s, const std::string& field) {
+template <typename Name>
+std::string CheckSatellite(const msg::SatelliteId& s, const Name& name) {
+  if (s.constellation() < gnss::kNumConstellations &&
+      s.prn() >= 1 && s.prn() <= gnss::MaxPrn(static_cast<gnss::Constellation>(s.constellation()))) {
+    return "";
+  }
+  const std::string field = FieldName(name);
   if (s.constellation() >= gnss::kNumConstellations) {
     return field + ".constellation = " + std::to_string(s.constellation()) +
            ", must be 0..6 (GPS, GLONASS, Galileo, BeiDou, QZSS, SBAS, NavIC)";
@@ -135,69 +154,80 @@ std::string ValidateRawEpoch(const msg::RawEpoch& epoch, const RawEpochLimits& l
   }
   if (!e.ok()) return e.Take();
 
-  std::set<std::tuple<std::uint8_t, std::uint8_t, char, char>> seen;
+  // The satellite-signal pairs so far, packed (a linear search: at most max_measurements).
+  std::vector<std::uint32_t> seen;
+  seen.reserve(list.size());
   for (std::size_t i = 0; i < list.size() && e.ok(); ++i) {
     const msg::RawMeasurement& r = list[i];
-    std::string f = "measurements[" + std::to_string(i) + "]";
-    e << CheckSatellite(r.sat(), f + ".sat");
+    const auto index = [i] { return "measurements[" + std::to_string(i) + "]"; };
+    e << CheckSatellite(r.sat(), [&] { return index() + ".sat"; });
     if (!e.ok()) break;
     const gnss::SatId sat = FromMessage(r.sat());
     if (!(r.signal_band() >= '1' && r.signal_band() <= '9')) {
-      e << f + " (" + sat.ToString() + "): signal_band = code " +
+      e << index() + " (" + sat.ToString() + "): signal_band = code " +
                std::to_string(static_cast<unsigned char>(r.signal_band())) +
                ", must be a RINEX band '1'..'9'";
       break;
     }
     if (!(r.signal_attribute() >= 'A' && r.signal_attribute() <= 'Z')) {
-      e << f + " (" + sat.ToString() + "): signal_attribute = code " +
+      e << index() + " (" + sat.ToString() + "): signal_attribute = code " +
                std::to_string(static_cast<unsigned char>(r.signal_attribute())) +
                ", must be a RINEX attribute 'A'..'Z'";
       break;
     }
-    f += " (" + sat.ToString() + " " + std::string{r.signal_band(), r.signal_attribute()} + ")";
-    if (!seen.emplace(r.sat().constellation(), r.sat().prn(), r.signal_band(), r.signal_attribute())
-             .second) {
-      e << f + ": the same satellite and signal as an earlier measurement";
+    // "measurements[3] (G05 1C)", then the field.
+    const auto f = [&] {
+      return index() + " (" + sat.ToString() + " " +
+             std::string{r.signal_band(), r.signal_attribute()} + ")";
+    };
+    const auto field = [&f](const char* suffix) { return [&f, suffix] { return f() + suffix; }; };
+    const std::uint32_t pair = std::uint32_t{r.sat().constellation()} << 24 |
+                               std::uint32_t{r.sat().prn()} << 16 |
+                               std::uint32_t{static_cast<unsigned char>(r.signal_band())} << 8 |
+                               std::uint32_t{static_cast<unsigned char>(r.signal_attribute())};
+    if (std::find(seen.begin(), seen.end(), pair) != seen.end()) {
+      e << f() + ": the same satellite and signal as an earlier measurement";
       break;
     }
+    seen.push_back(pair);
     if (sat.constellation == gnss::Constellation::kGlonass) {
-      e << CheckRange(r.glonass_frequency_number(), -7, 6, f + ": glonass_frequency_number", "");
+      e << CheckRange(r.glonass_frequency_number(), -7, 6, field(": glonass_frequency_number"), "");
     } else if (r.glonass_frequency_number() != 0) {
-      e << f + ": glonass_frequency_number = " + std::to_string(r.glonass_frequency_number()) +
+      e << f() + ": glonass_frequency_number = " + std::to_string(r.glonass_frequency_number()) +
                ", must be 0 outside GLONASS";
     }
-    e << CheckFinite(r.pseudorange_m(), f + ": pseudorange_m");
-    e << CheckFinite(r.carrier_phase_cycles(), f + ": carrier_phase_cycles");
-    e << CheckFinite(r.doppler_hz(), f + ": doppler_hz");
-    e << CheckFinite(r.cn0_dbhz(), f + ": cn0_dbhz");
-    e << CheckFinite(r.lock_time_s(), f + ": lock_time_s");
-    e << CheckFinite(r.pseudorange_std_m(), f + ": pseudorange_std_m");
-    e << CheckFinite(r.carrier_phase_std_cycles(), f + ": carrier_phase_std_cycles");
-    e << CheckFinite(r.doppler_std_hz(), f + ": doppler_std_hz");
+    e << CheckFinite(r.pseudorange_m(), field(": pseudorange_m"));
+    e << CheckFinite(r.carrier_phase_cycles(), field(": carrier_phase_cycles"));
+    e << CheckFinite(r.doppler_hz(), field(": doppler_hz"));
+    e << CheckFinite(r.cn0_dbhz(), field(": cn0_dbhz"));
+    e << CheckFinite(r.lock_time_s(), field(": lock_time_s"));
+    e << CheckFinite(r.pseudorange_std_m(), field(": pseudorange_std_m"));
+    e << CheckFinite(r.carrier_phase_std_cycles(), field(": carrier_phase_std_cycles"));
+    e << CheckFinite(r.doppler_std_hz(), field(": doppler_std_hz"));
     e << CheckRange(r.pseudorange_m(),
                     limits.min_pseudorange_m,
                     limits.max_pseudorange_m,
-                    f + ": pseudorange_m",
+                    field(": pseudorange_m"),
                     "m");
     if (r.has_cn0()) {
       e << CheckRange(
-          r.cn0_dbhz(), limits.min_cn0_dbhz, limits.max_cn0_dbhz, f + ": cn0_dbhz", "dB-Hz");
+          r.cn0_dbhz(), limits.min_cn0_dbhz, limits.max_cn0_dbhz, field(": cn0_dbhz"), "dB-Hz");
     }
     if (r.has_doppler()) {
       e << CheckRange(r.doppler_hz(),
                       -limits.max_abs_doppler_hz,
                       limits.max_abs_doppler_hz,
-                      f + ": doppler_hz",
+                      field(": doppler_hz"),
                       "Hz");
     }
     if (!(r.lock_time_s() >= 0.0))
-      e << f + ": lock_time_s = " + Num(r.lock_time_s()) + ", must be >= 0";
+      e << f() + ": lock_time_s = " + Num(r.lock_time_s()) + ", must be >= 0";
     if (!(r.pseudorange_std_m() >= 0.0 && r.carrier_phase_std_cycles() >= 0.0 &&
           r.doppler_std_hz() >= 0.0)) {
-      e << f + ": standard deviations must be >= 0";
+      e << f() + ": standard deviations must be >= 0";
     }
     if (r.pseudorange_lli() > 7 || r.carrier_phase_lli() > 7) {
-      e << f + ": loss-of-lock indicator above 7 (3 bits, RINEX 3.04 5.3)";
+      e << f() + ": loss-of-lock indicator above 7 (3 bits, RINEX 3.04 5.3)";
     }
   }
   return e.Take();
@@ -320,28 +350,41 @@ std::string ValidateSolution(const msg::Solution& s) {
   FirstError e;
   e << ValidateId(s.agent_id().to_string(), "agent_id");
   e << CheckTime(s.rx_time(), "rx_time");
-  bool known_method = false;
-  for (std::string_view m : kSolutionMethods)
-    known_method = known_method || m == s.method().to_string();
-  if (!known_method)
-    e << "method '" + s.method().to_string() + "': not a method canyon solves with";
   if (s.predicted_class() > msg::ERROR_CLASS_BAD) {
     e << "predicted_class = " + std::to_string(s.predicted_class()) + ", must be 0..2";
   }
-  for (int j = 0; j < 3; ++j) e << CheckFinite(s.pos_ecef_m()[j], "pos_ecef_m");
-  for (int j = 0; j < 9; ++j) e << CheckFinite(s.pos_cov_ecef_m2()[j], "pos_cov_ecef_m2");
   e << CheckFinite(s.predicted_error_m(), "predicted_error_m");
-  if (s.used().size() > kSatelliteListCapacity || s.excluded().size() > kSatelliteListCapacity) {
-    e << "used/excluded: more than " + std::to_string(kSatelliteListCapacity) + " satellites";
+  if (s.methods().empty()) e << "methods: none";
+  if (s.methods().size() > kMethodSolutionCapacity) {
+    e << "methods: more than " + std::to_string(kMethodSolutionCapacity);
   }
-  if (s.helpers().size() > kHelperCapacity) {
-    e << "helpers: more than " + std::to_string(kHelperCapacity);
-  }
-  for (std::size_t i = 0; i < s.used().size(); ++i) {
-    e << CheckSatellite(s.used()[i], "used[" + std::to_string(i) + "]");
-  }
-  for (std::size_t i = 0; i < s.excluded().size(); ++i) {
-    e << CheckSatellite(s.excluded()[i], "excluded[" + std::to_string(i) + "]");
+  for (std::size_t k = 0; k < s.methods().size(); ++k) {
+    const msg::MethodSolution& m = s.methods()[k];
+    const std::string at = "methods[" + std::to_string(k) + "]";
+    const std::string method = m.method().to_string();
+    bool known_method = false;
+    for (std::string_view name : kSolutionMethods) known_method = known_method || name == method;
+    if (!known_method) e << at + ".method '" + method + "': not a method canyon solves with";
+    for (std::size_t j = 0; j < k; ++j) {
+      if (s.methods()[j].method() == m.method()) {
+        e << at + ".method '" + method + "': already in methods[" + std::to_string(j) + "]";
+      }
+    }
+    for (int j = 0; j < 3; ++j) e << CheckFinite(m.pos_ecef_m()[j], at + ".pos_ecef_m");
+    for (int j = 0; j < 9; ++j) e << CheckFinite(m.pos_cov_ecef_m2()[j], at + ".pos_cov_ecef_m2");
+    if (m.used().size() > kSatelliteListCapacity || m.excluded().size() > kSatelliteListCapacity) {
+      e << at + ".used/excluded: more than " + std::to_string(kSatelliteListCapacity) +
+               " satellites";
+    }
+    if (m.helpers().size() > kHelperCapacity) {
+      e << at + ".helpers: more than " + std::to_string(kHelperCapacity);
+    }
+    for (std::size_t i = 0; i < m.used().size(); ++i) {
+      e << CheckSatellite(m.used()[i], at + ".used[" + std::to_string(i) + "]");
+    }
+    for (std::size_t i = 0; i < m.excluded().size(); ++i) {
+      e << CheckSatellite(m.excluded()[i], at + ".excluded[" + std::to_string(i) + "]");
+    }
   }
   return e.Take();
 }

@@ -111,10 +111,10 @@ AdmitResult EpochAssembler::Add(Arrival arrival, double now_s) {
   // its earliest (GroupEpochs' rule, whatever the order of arrival), one sample per agent.
   for (Group& g : pending_) {
     if (g.by_agent.count(agent)) continue;
-    gnss::GpsTime lo = std::min(g.time, t), hi = t;
-    for (const auto& [id, a] : g.by_agent) hi = std::max(hi, a.input.rx_time);
+    const gnss::GpsTime lo = std::min(g.time, t), hi = std::max(g.latest, t);
     if (hi - lo <= options_.same_epoch_s) {
       g.time = lo;
+      g.latest = hi;
       g.has_newcomer = g.has_newcomer || newcomer;
       g.by_agent.emplace(agent, std::move(arrival));
       return out;
@@ -122,6 +122,7 @@ AdmitResult EpochAssembler::Add(Arrival arrival, double now_s) {
   }
   Group g;
   g.time = t;
+  g.latest = t;
   g.first_arrival_s = arrival.arrival_s;
   g.has_newcomer = newcomer;
   g.by_agent.emplace(agent, std::move(arrival));
@@ -150,6 +151,8 @@ bool EpochAssembler::Complete(const Group& g) const {
   } else if (g.has_newcomer) {
     return false;
   }
+  // Fewer agents than are alive: one is missing (checked first, as every Poll asks).
+  if (g.by_agent.size() < alive_.size()) return false;
   return std::all_of(
       alive_.begin(), alive_.end(), [&](const std::string& a) { return g.by_agent.count(a) > 0; });
 }

@@ -319,7 +319,7 @@ struct LiveServer::State {
   void PublishStatus();
   void Worker();
   void Solve(AssembledEpoch& epoch);
-  // Publishes the six solutions of one agent's result and formats its log rows.
+  // Publishes one agent's solutions (one message, every method) and formats its log rows.
   void PublishAgent(const collab::ReceiverEpochResult& r,
                     const Arrival& a,
                     Release release,
@@ -466,65 +466,68 @@ void LiveServer::State::PublishAgent(const collab::ReceiverEpochResult& r,
   std::snprintf(buf, sizeof buf, ",%d,%.3f,", r.rx_time.Week(), r.rx_time.Tow_s());
   const std::string head = std::string(r.id.c_str()) + buf;
   const std::string_view release_name = ToString(release);
-  std::optional<Eigen::Vector3d> last_pos;
-  std::string last_coords;
-  for (const std::string_view method : dds::kSolutionMethods) {
-    const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r, method);
-    std::string error = m.error;
-    if (error.empty()) error = solution_writer->Write(m.value);
-    const double written_s = UtcNow_s();
-    if (!error.empty()) {
-      out.failures.push_back(r.id + " " + std::string(method) + ": " + error);
-      continue;
-    }
-    ++out.published;
+  const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r);
+  std::string error = m.error;
+  if (error.empty()) error = solution_writer->Write(m.value);
+  const double written_s = UtcNow_s();
+  if (!error.empty()) {
+    out.failures.push_back(r.id + ": " + error);
+  } else {
+    out.published = 1;
     const msg::Solution& s = m.value;
+    const std::string predicted_class = std::string(aiding::ToString(
+        static_cast<aiding::ErrorClass>(std::min<int>(s.predicted_class(), 2))));
+    const std::string predicted_error = s.has_predicted_error() ? Num(s.predicted_error_m()) : "";
+    std::string tail = ",";
+    tail += release_name;
+    tail += ',';
+    AppendFixed(tail, "%.6f", written_s - a.reception_time_s);
+    tail += '\n';
+    std::optional<Eigen::Vector3d> last_pos;
+    std::string last_coords;
     std::string& row = out.rows;
-    row += head;
-    row += method;
-    row += s.has_position() ? ",1," : ",0,";
-    if (s.has_position()) {
-      const Eigen::Vector3d p(s.pos_ecef_m()[0], s.pos_ecef_m()[1], s.pos_ecef_m()[2]);
-      if (!last_pos || *last_pos != p) {
-        last_pos = p;
-        const gnss::Geodetic g = gnss::GeodeticFromEcef(p);
-        char line[256];
-        std::snprintf(line,
-                      sizeof line,
-                      "%.4f,%.4f,%.4f,%.9f,%.9f,%.4f",
-                      p.x(),
-                      p.y(),
-                      p.z(),
-                      g.lat_rad * gnss::kRadToDeg,
-                      g.lon_rad * gnss::kRadToDeg,
-                      g.height_m);
-        last_coords = line;
+    for (const msg::MethodSolution& ms : s.methods()) {
+      row += head;
+      row += ms.method().c_str();
+      row += ms.has_position() ? ",1," : ",0,";
+      if (ms.has_position()) {
+        const Eigen::Vector3d p(ms.pos_ecef_m()[0], ms.pos_ecef_m()[1], ms.pos_ecef_m()[2]);
+        if (!last_pos || *last_pos != p) {
+          last_pos = p;
+          const gnss::Geodetic g = gnss::GeodeticFromEcef(p);
+          char line[256];
+          std::snprintf(line,
+                        sizeof line,
+                        "%.4f,%.4f,%.4f,%.9f,%.9f,%.4f",
+                        p.x(),
+                        p.y(),
+                        p.z(),
+                        g.lat_rad * gnss::kRadToDeg,
+                        g.lon_rad * gnss::kRadToDeg,
+                        g.height_m);
+          last_coords = line;
+        }
+        row += last_coords;
+      } else {
+        row += ",,,,,";
       }
-      row += last_coords;
-    } else {
-      row += ",,,,,";
+      row += ',';
+      row += predicted_class;
+      row += ',';
+      row += predicted_error;
+      row += ',';
+      row += ms.spp_status().c_str();
+      row += ',';
+      row += ms.collab_status().c_str();
+      row += ',';
+      bool first_helper = true;
+      for (const auto& h : ms.helpers()) {
+        if (!first_helper) row += ';';
+        first_helper = false;
+        row += h.c_str();
+      }
+      row += tail;
     }
-    row += ',';
-    row += aiding::ToString(
-        static_cast<aiding::ErrorClass>(std::min<int>(s.predicted_class(), 2)));
-    row += ',';
-    if (s.has_predicted_error()) row += Num(s.predicted_error_m());
-    row += ',';
-    row += s.spp_status().c_str();
-    row += ',';
-    row += s.collab_status().c_str();
-    row += ',';
-    bool first_helper = true;
-    for (const auto& h : s.helpers()) {
-      if (!first_helper) row += ';';
-      first_helper = false;
-      row += h.c_str();
-    }
-    row += ',';
-    row += release_name;
-    row += ',';
-    AppendFixed(row, "%.6f", written_s - a.reception_time_s);
-    row += '\n';
   }
   const double done_s = UtcNow_s();
   out.from_reception_s = done_s - a.reception_time_s;

@@ -105,25 +105,25 @@ class StandInServer {
       for (auto& n : navs.samples) nav_received_.push_back(n);
       for (auto& s : taken.samples) {
         raw_received_.push_back({s.data, NowUnix_s()});
-        for (const std::string_view m : dds::kSolutionMethods) {
-          solutions_->Write(
-              Solution(s.data.agent_id().to_string(), std::string(m), s.data.rx_time()));
-        }
-        solutions_->Write(Solution("NOT-THERE", "ls", s.data.rx_time()));
+        solutions_->Write(Solution(s.data.agent_id().to_string(), s.data.rx_time()));
+        solutions_->Write(Solution("NOT-THERE", s.data.rx_time()));
       }
     }
   }
-  static msg::Solution Solution(const std::string& agent,
-                                const std::string& method,
-                                const msg::GnssTime& t) {
+  // Every method's solution of one epoch.
+  static msg::Solution Solution(const std::string& agent, const msg::GnssTime& t) {
     msg::Solution s;
     s.agent_id(agent);
-    s.method(method);
     s.rx_time(t);
-    s.spp_status("converged");
-    s.has_position(true);
-    s.pos_ecef_m({-2418078.0, 5386070.0, 2405174.0});
-    s.pos_cov_ecef_m2({4.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 9.0});
+    for (const std::string_view method : dds::kSolutionMethods) {
+      msg::MethodSolution m;
+      m.method(std::string(method));
+      m.spp_status("converged");
+      m.has_position(true);
+      m.pos_ecef_m({-2418078.0, 5386070.0, 2405174.0});
+      m.pos_cov_ecef_m2({4.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 9.0});
+      s.methods().push_back(m);
+    }
     return s;
   }
 

@@ -41,7 +41,9 @@ void ExpectSameMeasurements(const std::vector<gnss::CodeMeasurement>& a,
     EXPECT_EQ(a[i].code, b[i].code);
     EXPECT_EQ(a[i].pseudorange_m, b[i].pseudorange_m);  // bit for bit
     EXPECT_EQ(a[i].cn0_dbhz.has_value(), b[i].cn0_dbhz.has_value());
-    if (a[i].cn0_dbhz && b[i].cn0_dbhz) EXPECT_EQ(*a[i].cn0_dbhz, *b[i].cn0_dbhz);
+    if (a[i].cn0_dbhz && b[i].cn0_dbhz) {
+      EXPECT_EQ(*a[i].cn0_dbhz, *b[i].cn0_dbhz);
+    }
     EXPECT_EQ(a[i].lli, b[i].lli);
   }
 }

@@ -38,22 +38,31 @@ Eigen::Vector3d Pos(int k) {
          Eigen::Vector3d(0.001 * k, -0.002 * k, 0.0005 * k);
 }
 
-msg::Solution Solution(const std::string& agent,
-                       const std::string& method,
-                       int k,
-                       bool has_position = true) {
-  msg::Solution s;
-  s.agent_id(agent);
+msg::MethodSolution Method(const std::string& method, int k, bool has_position = true) {
+  msg::MethodSolution s;
   s.method(method);
-  s.rx_time(dds::ToMessage(T(k)));
   s.spp_status(has_position ? "converged" : "too-few-satellites");
   s.has_position(has_position);
   const Eigen::Vector3d p = has_position ? Pos(k) : Eigen::Vector3d::Zero();
   s.pos_ecef_m({p.x(), p.y(), p.z()});
   s.pos_cov_ecef_m2({4.0, 0.1, 0.0, 0.1, 4.0, 0.0, 0.0, 0.0, 9.0});
-  s.predicted_class(0);
   for (int prn : {3, 7, 11, 19, 24})
     s.used().push_back(dds::ToMessage(gnss::SatId{gnss::Constellation::kGps, prn}));
+  return s;
+}
+
+// Agent `agent`'s solution message of epoch k with `methods` (every method by default).
+msg::Solution Solution(const std::string& agent,
+                       int k,
+                       std::vector<msg::MethodSolution> methods = {}) {
+  if (methods.empty()) {
+    for (const std::string_view m : dds::kSolutionMethods) methods.push_back(Method(std::string(m), k));
+  }
+  msg::Solution s;
+  s.agent_id(agent);
+  s.rx_time(dds::ToMessage(T(k)));
+  s.predicted_class(0);
+  s.methods(std::move(methods));
   return s;
 }
 
@@ -62,29 +71,27 @@ TEST(SolutionCollectorTest, WritesItsOwnValidSolutionsPerMethodAndCountsTheRest)
   std::string error;
   auto c = SolutionCollector::Open(dir.string(), "RX2", {"program   : test"}, &error);
   ASSERT_NE(c, nullptr) << error;
-  for (int k = 0; k < 3; ++k) {
-    for (const std::string_view m : dds::kSolutionMethods)
-      c->Add(Solution("RX2", std::string(m), k));
-  }
+  for (int k = 0; k < 3; ++k) c->Add(Solution("RX2", k));
   EXPECT_TRUE(c->Complete(T(0)));
   EXPECT_TRUE(c->Complete(T(2)));
   EXPECT_FALSE(c->Complete(T(3)));
-  c->Add(Solution("RX1", "ls", 3));          // another agent's
-  c->Add(Solution("RX2", "ls", 1));          // a duplicate
-  c->Add(Solution("RX2", "sdm", 3, false));  // no fix
-  msg::Solution nan = Solution("RX2", "cp-3dma", 4);
-  nan.pos_ecef_m()[1] = std::numeric_limits<double>::quiet_NaN();
-  c->Add(nan);  // invalid
-  msg::Solution unknown = Solution("RX2", "rtk", 4);
-  c->Add(unknown);  // invalid: unknown method
+  c->Add(Solution("RX1", 3, {Method("ls", 3)}));          // another agent's
+  c->Add(Solution("RX2", 1, {Method("ls", 1)}));          // a duplicate
+  c->Add(Solution("RX2", 3, {Method("sdm", 3, false)}));  // no fix
+  EXPECT_FALSE(c->Complete(T(3)));                         // sdm alone
+  msg::Solution nan = Solution("RX2", 4, {Method("cp-3dma", 4)});
+  nan.methods()[0].pos_ecef_m()[1] = std::numeric_limits<double>::quiet_NaN();
+  c->Add(nan);                                     // invalid
+  c->Add(Solution("RX2", 4, {Method("rtk", 4)}));  // invalid: unknown method
 
   const SolutionCounts& n = c->counts();
-  EXPECT_EQ(n.received, 18u + 5u);
-  EXPECT_EQ(n.written, 18u);
+  EXPECT_EQ(n.received, 3u + 5u);
   EXPECT_EQ(n.other_agents, 1u);
+  EXPECT_EQ(n.invalid, 2u);
+  EXPECT_EQ(n.accepted, 3u + 2u);
+  EXPECT_EQ(n.written, 18u);
   EXPECT_EQ(n.duplicates, 1u);
   EXPECT_EQ(n.without_position, 1u);
-  EXPECT_EQ(n.invalid, 2u);
   EXPECT_NE(n.last_invalid.find("method 'rtk'"), std::string::npos) << n.last_invalid;
   for (std::size_t m = 0; m < kNumMethods; ++m) EXPECT_EQ(n.written_by_method[m], 3u);
 

@@ -352,13 +352,17 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
        "corrected",
        {"RX1", "RX3"}},
   };
-  for (const Expected& e : expected) {
+  // One message, every method in kSolutionMethods' order, through CDR and back.
+  const Result<msg::Solution> m = ToSolutionMessage(r);
+  ASSERT_TRUE(m.ok()) << m.error;
+  const msg::Solution wire = ThroughCdr<msg::SolutionPubSubType>(m.value);
+  ASSERT_EQ(wire, m.value);
+  const std::vector<AgentSolution> back = SolutionsFromMessage(wire);
+  ASSERT_EQ(back.size(), expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k) {
+    const Expected& e = expected[k];
+    const AgentSolution& a = back[k];
     SCOPED_TRACE(e.method);
-    const Result<msg::Solution> m = ToSolutionMessage(r, e.method);
-    ASSERT_TRUE(m.ok()) << m.error;
-    const msg::Solution wire = ThroughCdr<msg::SolutionPubSubType>(m.value);
-    ASSERT_EQ(wire, m.value);
-    const AgentSolution a = SolutionFromMessage(wire);
     EXPECT_EQ(a.agent_id, "RX2");
     EXPECT_EQ(a.method, e.method);
     EXPECT_EQ(a.has_position, e.has_position);
@@ -374,11 +378,11 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
     EXPECT_EQ(a.predicted_error_m, 23.75);
   }
   // The covariance (row-major on the wire) and the satellites of ls, exactly.
-  const AgentSolution ls = SolutionFromMessage(ToSolutionMessage(r, "ls").value);
+  const AgentSolution& ls = back[0];
   EXPECT_EQ(ls.solution.pos_cov_ecef, r.ls.pos_cov_ecef);
   EXPECT_EQ(ls.solution.used, r.ls.used);
   // sdm-ne-wls: FDE's exclusions, then the NLOS ones.
-  const AgentSolution ne = SolutionFromMessage(ToSolutionMessage(r, "sdm-ne-wls").value);
+  const AgentSolution& ne = back[3];
   EXPECT_EQ(ne.solution.excluded,
             (std::vector<gnss::SatId>{{gnss::Constellation::kGps, 7},
                                       {gnss::Constellation::kGlonass, 5}}));
@@ -386,14 +390,19 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
   // A borrowed position where the SPP had none is "converged", as canyon run writes it.
   collab::ReceiverEpochResult no_spp = r;
   no_spp.aided.initial.status = gnss::SppStatus::kTooFewSatellites;
-  EXPECT_EQ(ToSolutionMessage(no_spp, "cp-3dma").value.spp_status(), "converged");
-  EXPECT_FALSE(ToSolutionMessage(no_spp, "wls-fde").value.has_position());
+  EXPECT_EQ(ToMethodSolution(no_spp, "cp-3dma").value.spp_status(), "converged");
+  EXPECT_FALSE(ToMethodSolution(no_spp, "wls-fde").value.has_position());
   // No predicted error (off the map): absent, not NaN.
   no_spp.predicted_error_m = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(SolutionFromMessage(ToSolutionMessage(no_spp, "ls").value).predicted_error_m);
+  EXPECT_FALSE(ToSolutionMessage(no_spp).value.has_predicted_error());
+  EXPECT_FALSE(SolutionsFromMessage(ToSolutionMessage(no_spp).value)[0].predicted_error_m);
 
-  EXPECT_EQ(ToSolutionMessage(r, "rtk").error,
+  EXPECT_EQ(ToMethodSolution(r, "rtk").error,
             "method 'rtk': expected ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc or cp-3dma");
+  // A list over its capacity fails the message, with the method named.
+  collab::ReceiverEpochResult crowded = r;
+  crowded.cp_3dma.helpers.assign(kHelperCapacity + 1, r.cp_3dma.helpers[0]);
+  EXPECT_EQ(ToSolutionMessage(crowded).error, "cp-3dma: 17 helpers, at most 16 fit a message");
 }
 
 TEST(DdsConvert, ServerStatusRoundTrips) {

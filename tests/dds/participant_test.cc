@@ -230,8 +230,8 @@ TEST_F(DdsParticipant, QosIsTheDocumentedOne) {
   EXPECT_EQ(solution.durability().kind, fdds::VOLATILE_DURABILITY_QOS);
   // Room reserved for every sample the history can hold (Fast DDS grows its per-reader lists
   // one entry at a time beyond), payloads allocated as used, no heartbeat after every sample.
-  EXPECT_EQ(solution.resource_limits().max_instances, 256 * 6);
-  EXPECT_EQ(solution.resource_limits().allocated_samples, 256 * 6 * 10);
+  EXPECT_EQ(solution.resource_limits().max_instances, 256);
+  EXPECT_EQ(solution.resource_limits().allocated_samples, 256 * 10);
   EXPECT_EQ(solution.endpoint().history_memory_policy,
             ::eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE);
   EXPECT_TRUE(solution.reliable_writer_qos().disable_heartbeat_piggyback);
@@ -348,8 +348,9 @@ TEST_F(DdsParticipant, AFilteredSolutionReaderGetsOnlyItsAgents) {
   r.rx_time = testing::TestEpochTime();
   for (const char* id : {"RX1", "RX2", "RX3", "RX4", "RX5"}) {
     r.id = id;
-    for (const std::string_view method : kSolutionMethods) {
-      const Result<msg::Solution> m = ToSolutionMessage(r, method);
+    for (int k = 0; k < 3; ++k) {  // three epochs
+      r.rx_time = testing::TestEpochTime().PlusNs(k * gnss::kNsPerSecond);
+      const Result<msg::Solution> m = ToSolutionMessage(r);
       ASSERT_TRUE(m.ok()) << m.error;
       EXPECT_EQ(writer->Write(m.value), "");
     }
@@ -359,12 +360,12 @@ TEST_F(DdsParticipant, AFilteredSolutionReaderGetsOnlyItsAgents) {
     for (const Sample<msg::Solution>& s : samples) ++out[s.data.agent_id().to_string()];
     return out;
   };
-  EXPECT_EQ(ids(TakeAtLeast(*all, 30, 5.0)),
-            (std::map<std::string, int>{{"RX1", 6}, {"RX2", 6}, {"RX3", 6}, {"RX4", 6}, {"RX5", 6}}));
+  EXPECT_EQ(ids(TakeAtLeast(*all, 15, 5.0)),
+            (std::map<std::string, int>{{"RX1", 3}, {"RX2", 3}, {"RX3", 3}, {"RX4", 3}, {"RX5", 3}}));
   // Whatever else would have come has had the time to.
-  EXPECT_EQ(ids(TakeAtLeast(*one.value, 7, 1.0)), (std::map<std::string, int>{{"RX2", 6}}));
-  EXPECT_EQ(ids(TakeAtLeast(*some.value, 13, 0.5)),
-            (std::map<std::string, int>{{"RX3", 6}, {"RX4", 6}}));
+  EXPECT_EQ(ids(TakeAtLeast(*one.value, 4, 1.0)), (std::map<std::string, int>{{"RX2", 3}}));
+  EXPECT_EQ(ids(TakeAtLeast(*some.value, 7, 0.5)),
+            (std::map<std::string, int>{{"RX3", 3}, {"RX4", 3}}));
 }
 
 // A raw epoch of 60 satellites and navigation data of 32 ephemerides arrive intact, between a
@@ -471,6 +472,12 @@ TEST_F(DdsParticipant, LivelinessLostWhenTheWritersParticipantIsDeleted) {
   ASSERT_TRUE(raw_w->WaitForReaders(1, 5.0));
   ASSERT_EQ(raw_w->Write(testing::SyntheticRawEpoch("rover-gone", 8)), "");
   ASSERT_EQ(TakeAtLeast(*raw_r, 1, 5.0).size(), 1u);
+  // The writer's liveliness is told by Fast DDS's listener thread, which may come after the
+  // sample itself.
+  const Clock::time_point alive0 = Clock::now();
+  while (raw_r->Liveliness().alive < 1 && SecondsSince(alive0) < 2.0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   EXPECT_EQ(raw_r->Liveliness().alive, 1);
 
   const Clock::time_point t0 = Clock::now();

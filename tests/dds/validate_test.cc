@@ -298,17 +298,29 @@ TEST(DdsValidate, NavigationData) {
 TEST(DdsValidate, Solutions) {
   msg::Solution s;
   s.agent_id("RX5");
-  s.method("cp-3dma");
   s.rx_time(ToMessage(testing::TestEpochTime()));
+  EXPECT_EQ(ValidateSolution(s), "methods: none");
+  s.methods().resize(2);
+  s.methods()[0].method("ls");
+  s.methods()[1].method("cp-3dma");
   EXPECT_EQ(ValidateSolution(s), "");
-  s.method("magic");
-  EXPECT_EQ(ValidateSolution(s), "method 'magic': not a method canyon solves with");
-  s.method("ls");
-  s.pos_ecef_m()[0] = kNaN;
-  EXPECT_EQ(ValidateSolution(s), "pos_ecef_m = nan, must be finite");
-  s.pos_ecef_m()[0] = 0.0;
+  s.methods()[1].method("magic");
+  EXPECT_EQ(ValidateSolution(s), "methods[1].method 'magic': not a method canyon solves with");
+  s.methods()[1].method("ls");
+  EXPECT_EQ(ValidateSolution(s), "methods[1].method 'ls': already in methods[0]");
+  s.methods()[1].method("cp-3dma");
+  s.methods()[1].pos_ecef_m()[0] = kNaN;
+  EXPECT_EQ(ValidateSolution(s), "methods[1].pos_ecef_m = nan, must be finite");
+  s.methods()[1].pos_ecef_m()[0] = 0.0;
+  s.methods()[0].used().push_back(msg::SatelliteId{});  // constellation GPS, PRN 0
+  EXPECT_NE(ValidateSolution(s).find("methods[0].used[0]"), std::string::npos)
+      << ValidateSolution(s);
+  s.methods()[0].used().clear();
   s.predicted_class(3);
   EXPECT_EQ(ValidateSolution(s), "predicted_class = 3, must be 0..2");
+  s.predicted_class(0);
+  s.methods().resize(kMethodSolutionCapacity + 1);
+  EXPECT_EQ(ValidateSolution(s), "methods: more than 8");
 }
 
 }  // namespace

@@ -185,7 +185,7 @@ TEST_F(LiveServerTest, ALostAgentIsLoggedAndNoLongerWaitedFor) {
   EXPECT_EQ(s.agents_joined, 2u);
   EXPECT_EQ(s.epochs_processed, 5u);
   EXPECT_EQ(s.raw_accepted, 8u);
-  EXPECT_EQ(s.solutions_published, 8u * 6u);
+  EXPECT_EQ(s.solutions_published, 8u);  // one message per agent epoch
   EXPECT_EQ(s.solution_write_failures, 0u);
   EXPECT_EQ(running.summary.agents_seen, 2u);
   const std::string events = testing::ReadWholeFile(out / "server-events.log");
@@ -213,7 +213,7 @@ TEST_F(LiveServerTest, ASolverThatThrowsCostsItsEpochOnly) {
   const ServerStats& s = running.summary.stats;
   EXPECT_EQ(s.solve_failures, 1u);
   EXPECT_EQ(s.epochs_processed, 2u);
-  EXPECT_EQ(s.solutions_published, 2u * 6u);
+  EXPECT_EQ(s.solutions_published, 2u);
   const std::string events = testing::ReadWholeFile(out / "server-events.log");
   EXPECT_NE(events.find("epoch 2108:270001.000 solve failed: stand-in solver failure"),
             std::string::npos)
@@ -292,7 +292,7 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
     running.Stop();
     EXPECT_EQ(running.summary.stats.epochs_processed, static_cast<std::uint64_t>(kEpochs));
     EXPECT_EQ(running.summary.stats.solutions_published,
-              static_cast<std::uint64_t>(kAgents * kEpochs * 6));
+              static_cast<std::uint64_t>(kAgents * kEpochs));
     std::vector<std::string> log = RowsWithoutLatency(out / "server-log.csv");
     fs::remove_all(out);
     return log;

@@ -255,13 +255,14 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
   hostile[7] = {with(good1[1], [](auto& m) { m.agent_id("RX3"); })};
   const int hostile_raw = 9;
 
-  // Every solution: 2 agents x 11 epochs x 6 methods, taken as they come (the reader keeps the
-  // last 10 per agent and method).
+  // Every solution: 2 agents x 11 epochs x 6 methods, taken as they come (one message per agent
+  // epoch; the reader keeps the last 10 per agent).
   std::map<std::tuple<std::string, std::int64_t, std::string>, dds::AgentSolution> solutions;
   const auto take_solutions = [&] {
     for (auto& s : solution_reader.value->Take().samples) {
-      dds::AgentSolution a = dds::SolutionFromMessage(s.data);
-      solutions[{a.agent_id, a.solution.time.ns(), a.method}] = a;
+      for (dds::AgentSolution& a : dds::SolutionsFromMessage(s.data)) {
+        solutions[{a.agent_id, a.solution.time.ns(), a.method}] = a;
+      }
     }
   };
   for (std::size_t k = 0; k < n; ++k) {
@@ -335,7 +336,7 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
   EXPECT_NE(events.find("joined RX1"), std::string::npos);
   EXPECT_NE(events.find("joined RX2"), std::string::npos);
   EXPECT_EQ(events.find("joined RX3"), std::string::npos);
-  EXPECT_NE(events.find("stopped reason=requested epochs=11 solutions=132"), std::string::npos)
+  EXPECT_NE(events.find("stopped reason=requested epochs=11 solutions=22"), std::string::npos)
       << events;
   EXPECT_NE(events.find("counts received 31, accepted 22, invalid-id 2, stale 1, ahead 1, "
                         "too-many-measurements 1, non-finite 1, invalid-measurement 1, late 1, "

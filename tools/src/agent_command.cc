@@ -247,8 +247,8 @@ void PrintSummary(const AgentArgs& a,
                  std::to_string(c.written_by_method[i]);
   }
   std::printf(
-      "%s %s: %zu solution(s) written (%s), %zu without a position, %zu invalid, %zu "
-      "duplicate(s); the last epoch's %s; files in %s\n",
+      "%s %s: %zu solution(s) written (%s), %zu without a position, %zu invalid message(s), "
+      "%zu duplicate(s); the last epoch's %s; files in %s\n",
       kCmd,
       a.id.c_str(),
       c.written,

@@ -24,14 +24,17 @@ namespace canyon::agent {
 
 inline constexpr std::size_t kNumMethods = std::size(dds::kSolutionMethods);
 
-// What became of the solutions received (each sample counts in exactly one of the last five).
+// What became of the solutions received. A sample (one epoch, every method) is of another
+// agent, invalid or accepted; each method solution of an accepted sample is a duplicate,
+// without a position or written.
 struct SolutionCounts {
   std::size_t received = 0;          // samples taken from the reader
-  std::size_t other_agents = 0;      // of another agent: not ours, ignored
-  std::size_t invalid = 0;           // ours, but dds::ValidateSolution rejected it
-  std::size_t duplicates = 0;        // ours, a method and time already received
-  std::size_t without_position = 0;  // ours, valid, no position (no fix): not written
-  std::size_t written = 0;           // ours, written to its method's .pos
+  std::size_t other_agents = 0;      // samples of another agent: not ours, ignored
+  std::size_t invalid = 0;           // samples of ours that dds::ValidateSolution rejected
+  std::size_t accepted = 0;          // samples of ours, valid
+  std::size_t duplicates = 0;        // method solutions of a method and time already received
+  std::size_t without_position = 0;  // method solutions without a position (no fix): not written
+  std::size_t written = 0;           // method solutions written to their method's .pos
   std::array<std::size_t, kNumMethods> written_by_method{};
   std::string last_invalid;  // the last rejection's reason
 };

@@ -38,8 +38,8 @@ inline constexpr std::size_t kMeasurementCapacity = 1024;   // RawEpoch::measure
 inline constexpr std::size_t kKeplerCapacity = 2048;        // NavData::kepler
 inline constexpr std::size_t kGlonassCapacity = 512;        // NavData::glonass
 inline constexpr std::size_t kTimeCorrectionCapacity = 32;  // NavData::time_corrections
-inline constexpr std::size_t kSatelliteListCapacity = 256;  // Solution::used, ::excluded
-inline constexpr std::size_t kHelperCapacity = 16;          // Solution::helpers
+inline constexpr std::size_t kSatelliteListCapacity = 256;  // MethodSolution::used, ::excluded
+inline constexpr std::size_t kHelperCapacity = 16;          // MethodSolution::helpers
 inline constexpr std::size_t kMethodCapacity = 16;
 inline constexpr std::size_t kStatusCapacity = 24;
 
@@ -103,11 +103,14 @@ gnss::NavData NavDataFromMessage(const msg::NavData& message);
 gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, double half_width_s);
 
 // ---- Solutions (rt/canyon/solution) ----------------------------------------------------------
-// The methods a solution message can carry, as canyon run names them.
+// The methods a solution message carries, as canyon run names them, in the order the server
+// writes them.
 inline constexpr std::string_view kSolutionMethods[] = {
     "ls", "wls-fde", "sdm", "sdm-ne-wls", "cp-dd2cc", "cp-3dma"};
+inline constexpr std::size_t kMethodSolutionCapacity = 8;  // Solution::methods
 
-// One method's solution of one receiver epoch, as canyon run records it (tools/src/run_command.cc):
+// One receiver epoch's solutions, one per method of kSolutionMethods in that order, as canyon
+// run records them (tools/src/run_command.cc):
 //   ls          result.ls
 //   wls-fde     result.aided.initial
 //   sdm-ne-wls  result.aided.solution; excluded = FDE-excluded then result.aided.excluded_nlos
@@ -115,13 +118,15 @@ inline constexpr std::string_view kSolutionMethods[] = {
 //               their position with the wls-fde solution's status, covariance and satellites
 //               (a position with a status that has none is reported as "converged"); cp-*:
 //               collab_status and the helpers whose baselines were used.
-// Every message carries the receiver's predicted class and error. Fails on an unknown method
-// or a list longer than its capacity; a method without a fix is a message with
-// has_position = false, not a failure.
-Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result,
-                                        std::string_view method);
+// The message carries the receiver's predicted class and error once. Fails on a list longer
+// than its capacity; a method without a fix is a MethodSolution with has_position = false,
+// not a failure.
+Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result);
+// One method's part of it; fails on an unknown method too.
+Result<msg::MethodSolution> ToMethodSolution(const collab::ReceiverEpochResult& result,
+                                             std::string_view method);
 
-// A solution message back in the library's terms, for the agent's .pos writer
+// One method's solution back in the library's terms, for the agent's .pos writer
 // (gnss::PosWriter::Write takes `solution`).
 struct AgentSolution {
   std::string agent_id;
@@ -135,7 +140,8 @@ struct AgentSolution {
   std::optional<double> predicted_error_m;
   std::vector<std::string> helpers;
 };
-AgentSolution SolutionFromMessage(const msg::Solution& message);
+// One AgentSolution per method of the message, in its order.
+std::vector<AgentSolution> SolutionsFromMessage(const msg::Solution& message);
 
 // ---- Server status (rt/canyon/status) --------------------------------------------------------
 struct ServerStatus {

@@ -2,7 +2,7 @@
 //
 //   rt/canyon/raw       RawEpoch_      key agent           reliable, volatile, keep last 10
 //   rt/canyon/nav       NavData_       key source          reliable, transient local, keep last 1
-//   rt/canyon/solution  Solution_      key agent + method  reliable, volatile, keep last 10
+//   rt/canyon/solution  Solution_      key agent           reliable, volatile, keep last 10
 //   rt/canyon/status    ServerStatus_  key server          reliable, transient local, keep last 1
 // (types canyon::msg::dds_::*; history per instance)
 //
@@ -33,7 +33,7 @@ struct QosOptions {
   // repaired late: 10 epochs are 10 s at 1 Hz.
   int raw_history_depth = 10;
   int solution_history_depth = 10;
-  // Instances a reader keeps at most (agents on raw; agents x methods on solution): the bound
+  // Instances a reader keeps at most (agents, on raw and on solution): the bound
   // on what a flood of made-up agent ids can make it hold.
   int max_agents = 256;
   // Liveliness (AUTOMATIC): a writer not heard of for this long is not alive.
@@ -44,7 +44,7 @@ struct QosOptions {
   // The solution writer's: Fast DDS 2.9 removes the samples every reader acknowledged (a
   // volatile writer) newest first, each by a linear search of its history, so the cost of an
   // acknowledgement grows with the square of what it covers; acknowledged every 50 ms, a
-  // burst of 6000 solutions comes in small batches.
+  // burst of a thousand agents' solutions comes in small batches.
   double solution_heartbeat_period_s = 0.05;
 
   // "" or the first invalid member.

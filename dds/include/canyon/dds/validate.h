@@ -66,8 +66,9 @@ std::string ValidateRawEpoch(const msg::RawEpoch& epoch, const RawEpochLimits& l
 // farther than 30,000 km from the Earth's centre (orbit radius 25,510 km).
 std::string ValidateNavData(const msg::NavData& nav);
 
-// What an agent checks in a solution from the server: a bad agent id, an unknown method or
-// class, NaN or infinity, lists longer than their capacities, a time outside the week.
+// What an agent checks in a solution from the server: a bad agent id, no method, an unknown or
+// repeated method, an unknown class, NaN or infinity, lists longer than their capacities, a
+// time outside the week.
 std::string ValidateSolution(const msg::Solution& solution);
 
 }  // namespace canyon::dds

@@ -127,7 +127,8 @@ class EpochAssembler {
 
  private:
   struct Group {
-    gnss::GpsTime time;  // earliest time tag in it
+    gnss::GpsTime time;    // earliest time tag in it
+    gnss::GpsTime latest;  // latest time tag in it
     double first_arrival_s = 0.0;
     std::map<std::string, Arrival> by_agent;
     bool has_newcomer = false;  // an agent was seen for the first time in this group

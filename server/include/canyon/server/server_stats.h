@@ -74,7 +74,7 @@ struct ServerStats {
   std::uint64_t epochs_incomplete =
       0;                           // released by deadline, overflow or flush with agents missing
   std::uint64_t agent_epochs = 0;  // agent samples solved
-  std::uint64_t solutions_published = 0;
+  std::uint64_t solutions_published = 0;  // messages: one per agent epoch, every method in it
   std::uint64_t solution_write_failures = 0;
   std::uint64_t solve_failures = 0;  // the solver threw; the epoch's agents got nothing
   std::uint64_t status_published = 0;
