@@ -565,7 +565,9 @@ Outcome RunOnce(const Args& a, int n, const fs::path& work_dir) {
     status.value->Take();
     if (received >= static_cast<std::size_t>(n) * a.seconds) break;
   }
-  for (const pid_t pid : pubs) r.children_ok = WaitChild(pid, 40.0) == 0 && r.children_ok;
+  for (const pid_t pid : pubs) {
+    r.children_ok = WaitChild(pid, a.seconds + 40.0) == 0 && r.children_ok;
+  }
   if (publishers_read) {
     for (int i = 0; i < a.publishers; ++i) {
       std::ifstream in(dir / ("seen-" + std::to_string(i) + ".txt"));

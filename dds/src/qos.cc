@@ -163,6 +163,13 @@ fdds::DataReaderQos ReaderQos(Topic topic, const QosOptions& options) {
   assert(options.Validate().empty());
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   Fill(q, PolicyOf(topic, options), options);
+  if (topic == Topic::kSolution) {
+    // With a finite lease, Fast DDS renews the writer's lease on every sample received (a
+    // timer restarted under the liveliness manager's lock: 14 % of the time of a reader of
+    // 500 agents' solutions). An agent does not act on the server's liveliness through its
+    // solutions; the status topic keeps the lease for whoever watches the server.
+    q.liveliness().lease_duration = ::eprosima::fastrtps::c_TimeInfinite;
+  }
   return q;
 }
 

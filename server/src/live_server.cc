@@ -14,6 +14,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -78,79 +79,96 @@ std::string Num(double v) {
   return buf;
 }
 
-// A fixed set of threads that run the iterations of one loop at a time, the caller's thread
-// among them: the agents of an epoch are independent, and threads kept from epoch to epoch
-// cost no start-up per epoch.
-class ParallelLoop {
- public:
-  using Body = std::function<void(std::size_t index, std::size_t thread)>;
+// One agent epoch solved on its own (AgentSolveFunction), started when its sample is
+// accepted: an epoch's agents are then mostly solved by the time its last agent arrives.
+struct AgentJob {
+  collab::ReceiverEpochInput input;
+  std::shared_ptr<const gnss::NavData> nav;
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool done = false;
+  bool solved = false;
+  collab::ReceiverEpochResult result;
+  std::string error;  // the solver threw
+};
 
-  explicit ParallelLoop(int threads) {
-    for (int t = 1; t < threads; ++t) {
-      helpers_.emplace_back([this, t] { Helper(static_cast<std::size_t>(t)); });
-    }
+// solve_threads threads that take the jobs in the order given.
+class SolvePool {
+ public:
+  SolvePool(int threads, AgentSolveFunction solve) : solve_(std::move(solve)) {
+    for (int t = 0; t < threads; ++t) threads_.emplace_back([this] { Loop(); });
   }
-  ~ParallelLoop() {
+  // Every job given is done before the threads end.
+  ~SolvePool() {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       quit_ = true;
     }
-    start_.notify_all();
-    for (std::thread& h : helpers_) h.join();
+    cv_.notify_all();
+    for (std::thread& t : threads_) t.join();
   }
-  ParallelLoop(const ParallelLoop&) = delete;
-  ParallelLoop& operator=(const ParallelLoop&) = delete;
+  SolvePool(const SolvePool&) = delete;
+  SolvePool& operator=(const SolvePool&) = delete;
 
-  std::size_t threads() const { return helpers_.size() + 1; }
-
-  // body(i, thread) for every i in [0, n), in any order and on any thread (thread 0 is the
-  // caller's); returns when all are done. body must not throw.
-  void Run(std::size_t n, const Body& body) {
-    if (helpers_.empty() || n < 2) {
-      for (std::size_t i = 0; i < n; ++i) body(i, 0);
-      return;
-    }
+  // A batch at once: one wake-up per batch, not per sample (a thread's wake-up costs more
+  // than a trivial solve).
+  void Submit(std::vector<std::shared_ptr<AgentJob>>& batch) {
+    if (batch.empty()) return;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      body_ = &body;
-      n_ = n;
-      next_.store(0);
-      running_ = helpers_.size();
-      ++generation_;
+      for (auto& job : batch) jobs_.push_back(std::move(job));
     }
-    start_.notify_all();
-    Work(0);
-    std::unique_lock<std::mutex> lock(mutex_);
-    done_.wait(lock, [this] { return running_ == 0; });
-    body_ = nullptr;
+    batch.clear();
+    cv_.notify_all();
+  }
+
+  // Blocks until the job is done.
+  static void Wait(AgentJob& job) {
+    std::unique_lock<std::mutex> lock(job.mutex);
+    job.cv.wait(lock, [&] { return job.done; });
+  }
+
+  // Runs the job on the caller's thread (a job that was never submitted).
+  void Run(AgentJob& job) const {
+    collab::ReceiverEpochResult result;
+    bool solved = false;
+    std::string error;
+    try {
+      result = solve_(job.input, *job.nav);
+      solved = true;
+    } catch (const std::exception& e) {
+      error = OneLine(e.what());
+    } catch (...) {
+      error = "unknown exception";
+    }
+    std::lock_guard<std::mutex> lock(job.mutex);
+    job.result = std::move(result);
+    job.solved = solved;
+    job.error = std::move(error);
+    job.done = true;
+    job.cv.notify_all();
   }
 
  private:
-  void Work(std::size_t thread) {
-    for (std::size_t i = next_.fetch_add(1); i < n_; i = next_.fetch_add(1)) (*body_)(i, thread);
-  }
-  void Helper(std::size_t thread) {
-    std::uint64_t seen = 0;
-    std::unique_lock<std::mutex> lock(mutex_);
+  void Loop() {
     for (;;) {
-      start_.wait(lock, [&] { return quit_ || generation_ != seen; });
-      if (quit_) return;
-      seen = generation_;
-      lock.unlock();
-      Work(thread);
-      lock.lock();
-      if (--running_ == 0) done_.notify_one();
+      std::shared_ptr<AgentJob> job;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        cv_.wait(lock, [&] { return quit_ || !jobs_.empty(); });
+        if (jobs_.empty()) return;  // quit, and nothing left
+        job = std::move(jobs_.front());
+        jobs_.pop_front();
+      }
+      Run(*job);
     }
   }
 
-  std::vector<std::thread> helpers_;
+  AgentSolveFunction solve_;
+  std::vector<std::thread> threads_;
   std::mutex mutex_;
-  std::condition_variable start_, done_;
-  const Body* body_ = nullptr;
-  std::size_t n_ = 0;
-  std::atomic<std::size_t> next_{0};
-  std::size_t running_ = 0;
-  std::uint64_t generation_ = 0;
+  std::condition_variable cv_;
+  std::deque<std::shared_ptr<AgentJob>> jobs_;
   bool quit_ = false;
 };
 
@@ -254,8 +272,11 @@ struct LiveServer::State {
   bool intake_done = false;
   bool worker_busy = false;
 
-  // The worker's helpers (solve_threads - 1 of them).
-  std::unique_ptr<ParallelLoop> loop;
+  // Per-agent mode: the jobs of the accepted samples not yet released, by agent and time
+  // tag (intake adds, the worker takes; under jobs_mutex), and the threads that run them.
+  std::mutex jobs_mutex;
+  std::map<std::pair<std::string, std::int64_t>, std::shared_ptr<AgentJob>> jobs;
+  std::unique_ptr<SolvePool> pool;
 
   State(const LiveServerOptions& o,
         gnss::NavData file_nav,
@@ -355,6 +376,7 @@ std::size_t LiveServer::State::TakeRaw() {
   dds::Taken<msg::RawEpoch> taken = raw_reader->Take();
   const double now_s = Uptime_s();
   const double utc_s = UtcNow_s();
+  std::vector<std::shared_ptr<AgentJob>> batch;  // per-agent mode: solved once all are taken
   for (dds::Sample<msg::RawEpoch>& s : taken.samples) {
     const std::string agent = s.data.agent_id().to_string();
     const std::string where =
@@ -377,6 +399,11 @@ std::size_t LiveServer::State::TakeRaw() {
     a.reception_time_s = s.reception_time_s > 0.0 ? s.reception_time_s : utc_s;
     a.sequence_number = s.data.sequence_number();
     const gnss::GpsTime t = a.input.rx_time;
+    std::shared_ptr<AgentJob> job;
+    if (pool) {
+      job = std::make_shared<AgentJob>();
+      job->input = a.input;
+    }
     const AdmitResult r = assembler.Add(std::move(a), now_s);
     if (r.admission != Admission::kAccepted) {
       Reject(r.admission == Admission::kLate ? RejectKind::kLate : RejectKind::kDuplicate,
@@ -386,6 +413,14 @@ std::size_t LiveServer::State::TakeRaw() {
     }
     if (!newest_accepted || *newest_accepted < t) newest_accepted = t;
     std::lock_guard<std::mutex> lock(mutex);
+    if (job) {
+      job->nav = nav_snapshot;
+      {
+        std::lock_guard<std::mutex> jobs_lock(jobs_mutex);
+        jobs[{agent, t.ns()}] = job;
+      }
+      batch.push_back(std::move(job));
+    }
     ++stats.raw_accepted;
     if (r.joined) {
       ++stats.agents_joined;
@@ -395,6 +430,7 @@ std::size_t LiveServer::State::TakeRaw() {
           " alive)");
     }
   }
+  if (pool) pool->Submit(batch);
   for (const std::string& agent : taken.lost) {
     if (!assembler.MarkLost(agent)) continue;  // never accepted (e.g. an invalid id), or known lost
     std::lock_guard<std::mutex> lock(mutex);
@@ -562,48 +598,30 @@ void LiveServer::State::Solve(AssembledEpoch& epoch) {
 
   std::vector<AgentOutcome> outcomes(inputs.size());
   if (solve_agent) {
-    // The threads solve; one of them at a time publishes whatever is solved, as soon as it
-    // is: two threads writing at once only wait for each other on the writer's lock.
-    std::vector<collab::ReceiverEpochResult> results(inputs.size());
-    std::mutex solved_mutex;
-    std::vector<std::size_t> solved;
-    std::atomic<bool> publishing{false};
-    const auto publish_solved = [&] {
-      for (;;) {
-        if (publishing.exchange(true)) return;  // the publishing thread will see ours too
-        for (;;) {
-          std::vector<std::size_t> batch;
-          {
-            std::lock_guard<std::mutex> lock(solved_mutex);
-            batch.swap(solved);
-          }
-          if (batch.empty()) break;
-          for (const std::size_t j : batch) {
-            PublishAgent(results[j], epoch.arrivals[j], epoch.release, outcomes[j]);
-          }
+    // Solved since their samples were accepted (SolvePool): published in id order as each
+    // is done.
+    for (std::size_t j = 0; j < inputs.size(); ++j) {
+      std::shared_ptr<AgentJob> job;
+      {
+        std::lock_guard<std::mutex> lock(jobs_mutex);
+        const auto it = jobs.find({inputs[j].id, inputs[j].rx_time.ns()});
+        if (it != jobs.end()) {
+          job = std::move(it->second);
+          jobs.erase(it);
         }
-        publishing.store(false);
-        std::lock_guard<std::mutex> lock(solved_mutex);
-        if (solved.empty()) return;
       }
-    };
-    loop->Run(inputs.size(), [&](std::size_t j, std::size_t) {
+      if (!job) {  // not expected: every accepted sample has its job; solved here then
+        job = std::make_shared<AgentJob>();
+        job->input = inputs[j];
+        job->nav = nav_now;
+        pool->Run(*job);
+      }
+      SolvePool::Wait(*job);
       AgentOutcome& o = outcomes[j];
-      try {
-        results[j] = solve_agent(inputs[j], *nav_now);
-        o.solved = true;
-      } catch (const std::exception& e) {
-        o.solve_error = OneLine(e.what());
-      } catch (...) {
-        o.solve_error = "unknown exception";
-      }
-      if (o.solved) {
-        std::lock_guard<std::mutex> lock(solved_mutex);
-        solved.push_back(j);
-      }
-      publish_solved();
-    });
-    publish_solved();  // nothing is left unless the last publisher stopped short
+      o.solved = job->solved;
+      o.solve_error = job->error;
+      if (o.solved) PublishAgent(job->result, epoch.arrivals[j], epoch.release, o);
+    }
   } else {
     std::vector<collab::ReceiverEpochResult> results;
     try {
@@ -694,7 +712,9 @@ dds::Result<std::unique_ptr<LiveServer>> LiveServer::Make(const LiveServerOption
   if (!out.ok()) return out;
   auto state = std::make_unique<State>(
       options, std::move(file_nav), std::move(solve), std::move(solve_agent));
-  state->loop = std::make_unique<ParallelLoop>(options.solve_threads);
+  if (state->solve_agent) {
+    state->pool = std::make_unique<SolvePool>(options.solve_threads, state->solve_agent);
+  }
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) {

@@ -236,6 +236,12 @@ TEST_F(DdsParticipant, QosIsTheDocumentedOne) {
             ::eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE);
   EXPECT_TRUE(solution.reliable_writer_qos().disable_heartbeat_piggyback);
   EXPECT_EQ(solution.publish_mode().kind, fdds::ASYNCHRONOUS_PUBLISH_MODE);
+  // Solution readers ask for no liveliness (Fast DDS would renew the lease per sample); raw
+  // readers keep theirs: the server notices a lost agent by it.
+  EXPECT_EQ(ReaderQos(Topic::kSolution).liveliness().lease_duration,
+            ::eprosima::fastrtps::c_TimeInfinite);
+  EXPECT_EQ(ReaderQos(Topic::kRaw).liveliness().lease_duration,
+            ::eprosima::fastrtps::Duration_t(2.0));
   EXPECT_EQ(solution.reliable_writer_qos().times.heartbeatPeriod,
             ::eprosima::fastrtps::Duration_t(0.05));
   EXPECT_EQ(raw.publish_mode().kind, fdds::SYNCHRONOUS_PUBLISH_MODE);

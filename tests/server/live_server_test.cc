@@ -252,9 +252,9 @@ std::vector<std::string> RowsWithoutLatency(const fs::path& log) {
   return out;
 }
 
-// Eight agents, four epochs: the per-agent solver on three threads (each agent published as
-// soon as it is solved) writes the log the serial epoch solver writes, row for row: agents in
-// id order within an epoch, epochs in order.
+// Eight agents, four epochs: the per-agent solver on three threads (each sample solved as it
+// is accepted) writes the log the serial epoch solver writes, row for row: agents in id order
+// within an epoch, epochs in order.
 TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
   constexpr int kAgents = 8, kEpochs = 4;
   const auto run = [&](const std::string& name, bool parallel) {
@@ -303,6 +303,58 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
   EXPECT_EQ(parallel, serial);
   EXPECT_EQ(serial[1].substr(0, serial[1].find(',')), "RX0");
   EXPECT_NE(serial[1].find(",ls,1,"), std::string::npos) << serial[1];
+}
+
+// A per-agent solver gets each sample as soon as it is accepted, before its epoch is complete;
+// the epoch's solutions go out only once it is released, and an agent whose solve throws
+// costs that agent only.
+TEST_F(LiveServerTest, APerAgentSolverSolvesEachSampleAsItComes) {
+  const fs::path out = TempDir("per-agent");
+  std::mutex mutex;
+  std::vector<std::string> solved;  // agent ids, in the order solved
+  LiveServerOptions o = Options(out, 2, 5.0);
+  o.solve_threads = 2;
+  auto created = LiveServer::CreatePerAgent(
+      o, {}, [&](const collab::ReceiverEpochInput& in, const gnss::NavData&) {
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          solved.push_back(in.id);
+        }
+        if (in.id == "RX-B" && in.rx_time == TestEpochTime() + 1.0) {
+          throw std::runtime_error("stand-in agent failure");
+        }
+        return StandInAgentSolve(in);
+      });
+  ASSERT_TRUE(created.ok()) << created.error;
+  RunningServer running(std::move(created.value));
+  FakeAgent a("RX-A", TestDomainId()), b("RX-B", TestDomainId());
+  ASSERT_TRUE(a.writer->WaitForReaders(1, 10.0) && b.writer->WaitForReaders(1, 10.0));
+  const auto solved_count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return solved.size();
+  };
+  ASSERT_EQ(a.Publish(0), "");
+  ASSERT_TRUE(WaitFor(5.0, [&] { return solved_count() == 1; }));
+  // Solved, not released: RX-B's sample of the epoch has not come.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EXPECT_EQ(testing::CsvRows(out / "server-log.csv").size(), 1u);  // the header alone
+  ASSERT_EQ(b.Publish(0), "");
+  ASSERT_TRUE(WaitFor(5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 13u; }));
+  ASSERT_EQ(a.Publish(1), "");
+  ASSERT_EQ(b.Publish(1), "");
+  ASSERT_TRUE(WaitFor(5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 19u; }));
+  running.Stop();
+  const ServerStats& st = running.summary.stats;
+  EXPECT_EQ(st.epochs_processed, 2u);
+  EXPECT_EQ(st.agent_epochs, 3u);
+  EXPECT_EQ(st.solve_failures, 1u);
+  EXPECT_EQ(st.solutions_published, 3u);
+  EXPECT_EQ(solved.size(), 4u);
+  EXPECT_EQ(solved.front(), "RX-A");
+  const std::string events = testing::ReadWholeFile(out / "server-events.log");
+  EXPECT_NE(events.find("agent RX-B solve failed: stand-in agent failure"), std::string::npos)
+      << events;
+  fs::remove_all(out);
 }
 
 TEST_F(LiveServerTest, OptionsAreChecked) {

@@ -1,7 +1,7 @@
 // The live server's loop (docs/live.md): raw epochs of the agents from rt/canyon/raw and their
 // navigation data from rt/canyon/nav, each sample validated (dds/validate.h), grouped into
 // epochs by GNSS time (epoch_assembler.h), solved by a callback, and the solutions published
-// on rt/canyon/solution, one per agent and method; the status on rt/canyon/status every
+// on rt/canyon/solution, one message per agent epoch with every method; the status on rt/canyon/status every
 // status_period_s; DIR/server-log.csv (a row per solution) and DIR/server-events.log (agents
 // joined and lost, samples rejected with their reason, epochs released incomplete).
 //
@@ -13,12 +13,12 @@
 // Threads: the caller's (Run) takes samples, validates and assembles them and publishes the
 // status; a worker solves the released epochs in order and publishes their solutions, so that
 // a slow solve never leaves samples waiting in DDS's bounded history (qos.h: 10 epochs per
-// agent). With an AgentSolveFunction and solve_threads > 1 the worker has helpers: the agents
-// of an epoch are solved in parallel and each agent's solutions are published as soon as it is
-// solved (by one thread at a time: the writer takes one sample at a time anyway). With a
-// SolveFunction (the collaborative methods need every agent of the epoch) the epoch is solved
-// whole, then published. The log lists an epoch's agents in id order either way: rows are
-// buffered per agent.
+// agent). With an AgentSolveFunction every accepted sample is solved at once on solve_threads
+// threads of their own, while the rest of its epoch is still arriving, and the worker
+// publishes the agents of a released epoch as each is done: an epoch's solutions still go out
+// only once it is released, but little of the solving is left by then. With a SolveFunction
+// (the collaborative methods need every agent of the epoch) the epoch is solved whole when
+// released, then published. The log lists an epoch's agents in id order either way.
 //
 // The library does not know the city: tools/ hands in the solver (SolveFunction), a lambda
 // around collab::CollaborativeSolver with the options `canyon run` uses.
@@ -73,8 +73,8 @@ struct LiveServerOptions {
   // (s); at most 0.1.
   double poll_s = 0.05;
   std::size_t latency_window = 4096;  // latencies the percentiles are taken over
-  // Threads that solve the agents of an epoch with an AgentSolveFunction, the worker
-  // included: 1 is the worker alone; at most 64. The solutions do not depend on it.
+  // Threads that solve the agents' samples with an AgentSolveFunction as they are accepted;
+  // at most 64. The solutions do not depend on it.
   int solve_threads = 1;
   // Rejections logged per kind; the rest are counted only (a flood cannot fill the disk).
   std::size_t max_logged_rejections_per_kind = 1000;
