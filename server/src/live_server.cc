@@ -176,7 +176,7 @@ class SolvePool {
 // lists the agents in id order whatever the thread that did each).
 struct AgentOutcome {
   std::string rows;
-  std::vector<std::string> failures;  // "<agent> <method>: <why>"
+  std::vector<std::string> failures;  // "<agent>: <why>"
   std::uint64_t published = 0;
   bool solved = false;
   std::string solve_error;  // AgentSolveFunction threw
