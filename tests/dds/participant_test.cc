@@ -547,5 +547,49 @@ TEST_F(DdsParticipant, AFrozenAgentInAnotherProcessIsReportedLost) {
   EXPECT_EQ(StopChild(child, 5.0), 0);
 }
 
+// An agent process killed (SIGKILL) while another one goes on publishing: Fast DDS 2.9 does
+// not lapse the killed writer's automatic liveliness while the reader keeps hearing from
+// another writer (alone, it lapses after the 2 s lease, as the frozen agent above), so the loss
+// is told when the participant's lease ends (6 s; measured 5.93 s, against 1.96 s for a killed
+// agent alone). The server gives up such an agent only then (docs/dds.md).
+TEST_F(DdsParticipant, AKilledAgentBesideALiveOneIsReportedLostByTheParticipantLease) {
+  auto server = Make(Options("canyon-test-server"));
+  ASSERT_TRUE(server);
+  auto raw_r = ReaderOf<msg::RawEpoch>(*server);
+  const pid_t killed = StartChild(testing::TestDomainId(), "rover-killed");
+  const pid_t alive = StartChild(testing::TestDomainId(), "rover-alive");
+  ASSERT_GT(killed, 0);
+  ASSERT_GT(alive, 0);
+  std::set<std::string> heard;
+  const Clock::time_point h0 = Clock::now();
+  while (heard.size() < 2 && SecondsSince(h0) < 8.0) {
+    for (const Sample<msg::RawEpoch>& s : TakeAtLeast(*raw_r, 1, 0.5)) {
+      heard.insert(s.data.agent_id().to_string());
+    }
+  }
+  ASSERT_EQ(heard.size(), 2u) << "no epochs from both child processes";
+
+  ASSERT_EQ(kill(killed, SIGKILL), 0);
+  const Clock::time_point t0 = Clock::now();
+  std::vector<std::string> lost;
+  const double bound_s = ParticipantOptions{}.lease_duration_s + 1.5;
+  while (lost.empty() && SecondsSince(t0) < bound_s) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    lost = raw_r->Take().lost;
+  }
+  const double noticed_s = SecondsSince(t0);
+  std::printf("killed agent beside a live one reported lost after %.3f s (liveliness lease "
+              "%.1f s, participant lease %.1f s)\n",
+              noticed_s,
+              QosOptions{}.liveliness_lease_s,
+              ParticipantOptions{}.lease_duration_s);
+  EXPECT_EQ(lost, std::vector<std::string>{"rover-killed"});
+  int status = 0;
+  EXPECT_EQ(waitpid(killed, &status, 0), killed);
+  // The other one is still heard from, and ends cleanly.
+  EXPECT_GE(TakeAtLeast(*raw_r, 1, 2.0).size(), 1u);
+  EXPECT_EQ(StopChild(alive, 5.0), 0);
+}
+
 }  // namespace
 }  // namespace canyon::dds
