@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cassert>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
 #include <map>
 #include <mutex>
@@ -388,7 +389,32 @@ struct WriterState {
   fdds::Publisher* publisher = nullptr;
   fdds::DataWriter* writer = nullptr;
 
+  // A writer of MANUAL_BY_TOPIC liveliness (qos.h: raw epochs) is asserted from here every
+  // announcement period while the process runs, which gives it AUTOMATIC's meaning per
+  // writer: see qos.h for why not AUTOMATIC itself.
+  std::thread asserter;
+  std::mutex mutex;
+  std::condition_variable cv;
+  bool stop = false;
+
+  void StartAsserting(double period_s) {
+    asserter = std::thread([this, period_s] {
+      std::unique_lock<std::mutex> lock(mutex);
+      while (!cv.wait_for(lock, std::chrono::duration<double>(period_s), [&] { return stop; })) {
+        writer->assert_liveliness();
+      }
+    });
+  }
+
   ~WriterState() {
+    if (asserter.joinable()) {
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        stop = true;
+      }
+      cv.notify_all();
+      asserter.join();
+    }
     if (writer != nullptr) publisher->delete_datawriter(writer);
     if (publisher != nullptr) handle->participant->delete_publisher(publisher);
   }
@@ -488,6 +514,9 @@ Result<std::unique_ptr<Writer<Msg>>> Participant::CreateWriter() {
   if (state->writer == nullptr) {
     out.error = std::string(TopicName(Traits<Msg>::kTopic)) + ": create_datawriter failed";
     return out;
+  }
+  if (state->writer->get_qos().liveliness().kind == fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS) {
+    state->StartAsserting(handle_->options.qos.liveliness_announcement_s);
   }
   out.value.reset(new Writer<Msg>(std::move(state)));
   return out;

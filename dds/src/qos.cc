@@ -152,6 +152,7 @@ fdds::DataWriterQos WriterQos(Topic topic, const QosOptions& options) {
     q.publish_mode().kind = fdds::ASYNCHRONOUS_PUBLISH_MODE;
   }
   q.liveliness().announcement_period = Duration_t(options.liveliness_announcement_s);
+  if (topic == Topic::kRaw) q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   // Reliable repair: a lost fragment is asked for within one heartbeat period.
   q.reliable_writer_qos().times.heartbeatPeriod =
       Duration_t(topic == Topic::kSolution ? options.solution_heartbeat_period_s
@@ -163,6 +164,7 @@ fdds::DataReaderQos ReaderQos(Topic topic, const QosOptions& options) {
   assert(options.Validate().empty());
   fdds::DataReaderQos q = fdds::DATAREADER_QOS_DEFAULT;
   Fill(q, PolicyOf(topic, options), options);
+  if (topic == Topic::kRaw) q.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   if (topic == Topic::kSolution) {
     // With a finite lease, Fast DDS renews the writer's lease on every sample received (a
     // timer restarted under the liveliness manager's lock: 14 % of the time of a reader of

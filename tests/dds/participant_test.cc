@@ -218,8 +218,11 @@ TEST_F(DdsParticipant, QosIsTheDocumentedOne) {
   EXPECT_EQ(raw.history().kind, fdds::KEEP_LAST_HISTORY_QOS);
   EXPECT_EQ(raw.history().depth, 10);
   EXPECT_EQ(raw.resource_limits().max_instances, 256);
-  EXPECT_EQ(raw.liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
+  // Raw epochs: MANUAL_BY_TOPIC on both sides, asserted by the writer's own thread (qos.h).
+  EXPECT_EQ(raw.liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
+  EXPECT_EQ(ReaderQos(Topic::kRaw).liveliness().kind, fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
   EXPECT_EQ(raw.liveliness().lease_duration, ::eprosima::fastrtps::Duration_t(2.0));
+  EXPECT_EQ(WriterQos(Topic::kNav).liveliness().kind, fdds::AUTOMATIC_LIVELINESS_QOS);
   const fdds::DataReaderQos nav = ReaderQos(Topic::kNav);
   EXPECT_EQ(nav.reliability().kind, fdds::RELIABLE_RELIABILITY_QOS);
   EXPECT_EQ(nav.durability().kind, fdds::TRANSIENT_LOCAL_DURABILITY_QOS);
@@ -547,12 +550,12 @@ TEST_F(DdsParticipant, AFrozenAgentInAnotherProcessIsReportedLost) {
   EXPECT_EQ(StopChild(child, 5.0), 0);
 }
 
-// An agent process killed (SIGKILL) while another one goes on publishing: Fast DDS 2.9 does
-// not lapse the killed writer's automatic liveliness while the reader keeps hearing from
-// another writer (alone, it lapses after the 2 s lease, as the frozen agent above), so the loss
-// is told when the participant's lease ends (6 s; measured 5.93 s, against 1.96 s for a killed
-// agent alone). The server gives up such an agent only then (docs/dds.md).
-TEST_F(DdsParticipant, AKilledAgentBesideALiveOneIsReportedLostByTheParticipantLease) {
+// An agent process killed (SIGKILL) while another one goes on publishing is reported lost
+// within the liveliness lease. With AUTOMATIC liveliness Fast DDS 2.9 did not lapse the killed
+// writer's while the reader kept hearing from another writer of the same kind (Fast DDS issue
+// 4373, fixed from 2.10 on): the loss came with the participant's lease, after 5.93-6.02 s
+// against 1.96 s for a killed agent alone; raw writers are MANUAL_BY_TOPIC now (qos.h).
+TEST_F(DdsParticipant, AKilledAgentBesideALiveOneIsReportedLostWithinTheLease) {
   auto server = Make(Options("canyon-test-server"));
   ASSERT_TRUE(server);
   auto raw_r = ReaderOf<msg::RawEpoch>(*server);
@@ -572,7 +575,7 @@ TEST_F(DdsParticipant, AKilledAgentBesideALiveOneIsReportedLostByTheParticipantL
   ASSERT_EQ(kill(killed, SIGKILL), 0);
   const Clock::time_point t0 = Clock::now();
   std::vector<std::string> lost;
-  const double bound_s = ParticipantOptions{}.lease_duration_s + 1.5;
+  const double bound_s = ParticipantOptions{}.lease_duration_s + 1.5;  // to see the time
   while (lost.empty() && SecondsSince(t0) < bound_s) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     lost = raw_r->Take().lost;
@@ -584,6 +587,7 @@ TEST_F(DdsParticipant, AKilledAgentBesideALiveOneIsReportedLostByTheParticipantL
               QosOptions{}.liveliness_lease_s,
               ParticipantOptions{}.lease_duration_s);
   EXPECT_EQ(lost, std::vector<std::string>{"rover-killed"});
+  EXPECT_LT(noticed_s, QosOptions{}.liveliness_lease_s + 1.5);
   int status = 0;
   EXPECT_EQ(waitpid(killed, &status, 0), killed);
   // The other one is still heard from, and ends cleanly.

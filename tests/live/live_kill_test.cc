@@ -149,8 +149,11 @@ TEST(LiveKillTest, TheOthersKeepGettingSolutionsAndTheServerReportsTheLostAgent)
     if (line.find(" joined RX3 ") != std::string::npos) joined_s = std::atof(line.c_str());
     if (line.find(" lost RX3 ") != std::string::npos) lost_s = std::atof(line.c_str());
   }
-  if (lost_s > 0.0)
-    std::printf("RX3 reported lost %.1f s after the kill\n", lost_s - joined_s - 2.0);
+  // Within the writers' liveliness lease (2 s), not the participant's (6 s): raw writers are
+  // MANUAL_BY_TOPIC (dds/qos.h); 2.5 s of slack for a loaded machine.
+  const double lost_after_s = lost_s - joined_s - (killed_s - start_s);
+  std::printf("RX3 reported lost %.1f s after the kill\n", lost_after_s);
+  EXPECT_LT(lost_after_s, dds::QosOptions{}.liveliness_lease_s + 2.5) << events;
   EXPECT_NE(SummaryLine(log, "server").find(" exit 0"), std::string::npos) << log;
   std::printf(
       "RX3 killed %.1f s in: the server solved %zu of its epochs, its ls.pos has %zu (%zu "

@@ -6,8 +6,13 @@
 //   rt/canyon/status    ServerStatus_  key server          reliable, transient local, keep last 1
 // (types canyon::msg::dds_::*; history per instance)
 //
-// Every writer asserts its liveliness automatically with a lease of 2 s, and every reader asks
-// for the same, so that a reader notices within ~2 s that an agent (or the server) is gone.
+// Every writer's liveliness has a lease of 2 s, and every reader but the solutions' asks for
+// the same, so that a reader notices within ~2 s that an agent (or the server) is gone. It is
+// AUTOMATIC but for raw epochs, which are MANUAL_BY_TOPIC with the writer asserting it from a
+// thread of its own every liveliness_announcement_s (participant.cc): Fast DDS 2.9 does not
+// lapse a killed writer's AUTOMATIC liveliness while the reader hears from another writer of
+// that kind (Fast DDS issue 4373, fixed in 2.10), so a server with several agents noticed a
+// killed one only at the participant lease, 6 s.
 // Topic names follow the ROS 2 mapping ("rt/" + the ROS topic /canyon/raw), so ROS 2 tools
 // list the topics and, with message packages of the same types, read them.
 #pragma once
