@@ -72,7 +72,9 @@ citymodels::CityMesh GeneratedCity(int blocks, int tessellation) {
   const double half = 0.5 * blocks * pitch;
   for (int i = 0; i < blocks; ++i) {
     for (int j = 0; j < blocks; ++j) {
-      const std::int32_t b = mesh.AddBuilding("b" + std::to_string(i * blocks + j));
+      std::string name = "b";  // appended, not "b" + string: GCC 12 warns on that (-Wrestrict)
+      name += std::to_string(i * blocks + j);
+      const std::int32_t b = mesh.AddBuilding(name);
       const double x0 = -half + i * pitch + 7.5, y0 = -half + j * pitch + 7.5;
       const double x1 = x0 + size, y1 = y0 + size, z1 = height(rng);
       using V = Vector3d;
