@@ -175,27 +175,23 @@ class AgentRangeFilterFactory : public fdds::IContentFilterFactory {
          std::string_view(type_name) != TypeName(Topic::kRaw))) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
-    AgentRange range;
+    // A new filter of either expression, or (expression empty) new parameters for the one an
+    // existing filter was made with.
     const std::string_view expression = filter_expression != nullptr ? filter_expression : "";
-    if (expression == "agent_id = %0" && parameters.length() == 1) {
-      range.first = Unquoted(parameters[0]);
-    } else if (expression == "agent_id BETWEEN %0 AND %1" && parameters.length() == 2) {
-      range.first = Unquoted(parameters[0]);
-      range.last = Unquoted(parameters[1]);
+    std::size_t count = 0;  // the parameters the expression takes
+    if (expression == "agent_id = %0") {
+      count = 1;
+    } else if (expression == "agent_id BETWEEN %0 AND %1") {
+      count = 2;
     } else if (filter_instance != nullptr && expression.empty()) {
-      // New parameters for the expression it was made with.
-      auto* f = static_cast<AgentRangeFilter*>(filter_instance);
-      if (parameters.length() < 1 || parameters.length() > 2) {
-        return ReturnCode_t::RETCODE_BAD_PARAMETER;
-      }
-      range.first = Unquoted(parameters[0]);
-      if (parameters.length() == 2) range.last = Unquoted(parameters[1]);
-      if (!range.Validate().empty()) return ReturnCode_t::RETCODE_BAD_PARAMETER;
-      f->range = range;
-      return ReturnCode_t::RETCODE_OK;
-    } else {
+      count = static_cast<std::size_t>(parameters.length());
+    }
+    if (count < 1 || count > 2 || static_cast<std::size_t>(parameters.length()) != count) {
       return ReturnCode_t::RETCODE_BAD_PARAMETER;
     }
+    AgentRange range;
+    range.first = Unquoted(parameters[0]);
+    if (count == 2) range.last = Unquoted(parameters[1]);
     if (!range.Validate().empty()) return ReturnCode_t::RETCODE_BAD_PARAMETER;
     auto* f = filter_instance != nullptr ? static_cast<AgentRangeFilter*>(filter_instance)
                                          : new AgentRangeFilter();

@@ -14,7 +14,6 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -128,7 +127,8 @@ class SolvePool {
     job.cv.wait(lock, [&] { return job.done; });
   }
 
-  // Runs the job on the caller's thread (a job that was never submitted).
+
+ private:
   void Run(AgentJob& job) const {
     collab::ReceiverEpochResult result;
     bool solved = false;
@@ -149,7 +149,6 @@ class SolvePool {
     job.cv.notify_all();
   }
 
- private:
   void Loop() {
     for (;;) {
       std::shared_ptr<AgentJob> job;
@@ -272,10 +271,8 @@ struct LiveServer::State {
   bool intake_done = false;
   bool worker_busy = false;
 
-  // Per-agent mode: the jobs of the accepted samples not yet released, by agent and time
-  // tag (intake adds, the worker takes; under jobs_mutex), and the threads that run them.
-  std::mutex jobs_mutex;
-  std::map<std::pair<std::string, std::int64_t>, std::shared_ptr<AgentJob>> jobs;
+  // Per-agent mode: the threads that solve each accepted sample (its job goes with it into
+  // its epoch as the Arrival's attachment).
   std::unique_ptr<SolvePool> pool;
 
   State(const LiveServerOptions& o,
@@ -403,6 +400,7 @@ std::size_t LiveServer::State::TakeRaw() {
     if (pool) {
       job = std::make_shared<AgentJob>();
       job->input = a.input;
+      a.attachment = job;
     }
     const AdmitResult r = assembler.Add(std::move(a), now_s);
     if (r.admission != Admission::kAccepted) {
@@ -415,10 +413,6 @@ std::size_t LiveServer::State::TakeRaw() {
     std::lock_guard<std::mutex> lock(mutex);
     if (job) {
       job->nav = nav_snapshot;
-      {
-        std::lock_guard<std::mutex> jobs_lock(jobs_mutex);
-        jobs[{agent, t.ns()}] = job;
-      }
       batch.push_back(std::move(job));
     }
     ++stats.raw_accepted;
@@ -601,21 +595,8 @@ void LiveServer::State::Solve(AssembledEpoch& epoch) {
     // Solved since their samples were accepted (SolvePool): published in id order as each
     // is done.
     for (std::size_t j = 0; j < inputs.size(); ++j) {
-      std::shared_ptr<AgentJob> job;
-      {
-        std::lock_guard<std::mutex> lock(jobs_mutex);
-        const auto it = jobs.find({inputs[j].id, inputs[j].rx_time.ns()});
-        if (it != jobs.end()) {
-          job = std::move(it->second);
-          jobs.erase(it);
-        }
-      }
-      if (!job) {  // not expected: every accepted sample has its job; solved here then
-        job = std::make_shared<AgentJob>();
-        job->input = inputs[j];
-        job->nav = nav_now;
-        pool->Run(*job);
-      }
+      // Every accepted sample was given its job (TakeRaw).
+      const auto job = std::static_pointer_cast<AgentJob>(epoch.arrivals[j].attachment);
       SolvePool::Wait(*job);
       AgentOutcome& o = outcomes[j];
       o.solved = job->solved;

@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <deque>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <string>
@@ -60,6 +61,9 @@ struct Arrival {
   double source_time_s = 0.0;
   double reception_time_s = 0.0;
   std::uint64_t sequence_number = 0;
+  // The caller's, carried with the sample into its epoch (the live server's per-agent solve
+  // started on arrival). Not used by the assembly.
+  std::shared_ptr<void> attachment;
 };
 
 enum class Admission {
