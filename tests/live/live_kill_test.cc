@@ -112,10 +112,15 @@ TEST(LiveKillTest, TheOthersKeepGettingSolutionsAndTheServerReportsTheLostAgent)
   EXPECT_NE(SummaryLine(log, "RX3").find("killed by signal"), std::string::npos) << log;
 
   // The four others: a solution of every epoch, every method with a fix (ls always has one).
+  // On a shortfall the server's events (rejections, releases) and the agent's log say why.
+  const std::string server_events =
+      ReadWholeFile(fs::path(out) / "server" / "server-events.log");
   for (const std::string rx : {"RX1", "RX2", "RX4", "RX5"}) {
     EXPECT_EQ(PosByTime(agents / (rx + "-ls.pos")).size(), static_cast<std::size_t>(kEpochs))
         << rx << "\n"
-        << log;
+        << log << "\nagent log:\n"
+        << ReadWholeFile(agents / (rx + ".log")) << "\nserver events:\n"
+        << server_events;
     EXPECT_NE(SummaryLine(log, rx).find(" exit 0 "), std::string::npos) << log;
   }
   // RX3 published its epochs up to the kill (one every 0.1 s from the start) before it died:
@@ -133,7 +138,7 @@ TEST(LiveKillTest, TheOthersKeepGettingSolutionsAndTheServerReportsTheLostAgent)
   EXPECT_GE(rx3, rx3_before);
   EXPECT_LE(rx3, rx3_solved.size());
   // The server saw it go and went on.
-  const std::string events = ReadWholeFile(fs::path(out) / "server" / "server-events.log");
+  const std::string& events = server_events;
   bool lost_line = false;
   std::istringstream lines(events);
   for (std::string line; std::getline(lines, line);) {
