@@ -10,6 +10,8 @@
 #include <numeric>
 #include <set>
 
+#include <Eigen/LU>
+
 #include "canyon/gnss/frames.h"
 
 namespace canyon::collab {
@@ -137,7 +139,56 @@ void DropDisagreeing(std::vector<HelperContribution>& helpers,
   }
 }
 
+// The fgo fix's satellites for the single differences: those in the graph whose residual
+// there is within max_sigma of their sigma (the robust loss down-weights the others; a helper's
+// satellites should be the ones its position agrees with). Their count in *dropped.
+std::vector<gnss::SatId> AgreeingSatellites(const gnss::SppSolution& fgo,
+                                            double max_sigma,
+                                            int& dropped) {
+  std::vector<gnss::SatId> out;
+  dropped = 0;
+  for (const gnss::SatId& sat : fgo.used) {
+    const auto it = std::find_if(fgo.satellites.begin(),
+                                 fgo.satellites.end(),
+                                 [&](const gnss::SatelliteResult& s) { return s.sat == sat; });
+    const bool agrees = it != fgo.satellites.end() && it->sigma_m > 0.0 &&
+                        std::abs(it->residual_m) <= max_sigma * it->sigma_m;
+    if (agrees) {
+      out.push_back(sat);
+    } else {
+      ++dropped;
+    }
+  }
+  return out;
+}
+
+// The position of a factor-graph epoch, when it has one.
+const gnss::SppSolution* WithPositionOrNull(const fusion::FgoEpochResult& e) {
+  if (e.status == fusion::FgoStatus::kNoSolution || !gnss::HasPosition(e.solution.status)) {
+    return nullptr;
+  }
+  return &e.solution;
+}
+
 }  // namespace
+
+const gnss::SppSolution* ReceiverEpochResult::fgo() const {
+  return factor_graph ? WithPositionOrNull(factor_graph->fgo) : nullptr;
+}
+
+const gnss::SppSolution* ReceiverEpochResult::sdm_fgo() const {
+  return factor_graph ? WithPositionOrNull(factor_graph->result) : nullptr;
+}
+
+std::string_view ToString(LayerOne layer) {
+  return layer == LayerOne::kFactorGraph ? "fgo" : "snapshot";
+}
+
+std::optional<LayerOne> LayerOneFromString(std::string_view name) {
+  if (name == "snapshot") return LayerOne::kSnapshot;
+  if (name == "fgo") return LayerOne::kFactorGraph;
+  return std::nullopt;
+}
 
 std::string_view ToString(CollabStatus status) {
   switch (status) {
@@ -183,6 +234,27 @@ std::string CollabOptions::Validate() const {
   if (!(static_memory_s > 0 && std::isfinite(static_memory_s))) {
     return "CollabOptions::static_memory_s = " + Fixed(static_memory_s, 3) + ", must be > 0";
   }
+  if (std::string e = sdm_fgo.Validate(); !e.empty()) return e;
+  if (sdm_fgo.fgo.mode != fusion::FgoMode::kWindow) {
+    return "CollabOptions::sdm_fgo.fgo.mode = " + std::string(fusion::ToString(sdm_fgo.fgo.mode)) +
+           ", must be window (an epoch is solved when it comes)";
+  }
+  if (!sdm_fgo.integrity.enabled) {
+    return "CollabOptions::sdm_fgo.integrity.enabled = false, must be true (the fgo window "
+           "beside sdm-fgo gives the fgo solution)";
+  }
+  if (!(fgo_helper_max_residual_sigma > 0 && std::isfinite(fgo_helper_max_residual_sigma))) {
+    return "CollabOptions::fgo_helper_max_residual_sigma = " +
+           Fixed(fgo_helper_max_residual_sigma, 3) + ", must be > 0";
+  }
+  if (!(fgo_dd_match_radius_m > 0 && fgo_dd_match_radius_m <= 1000.0)) {
+    return "CollabOptions::fgo_dd_match_radius_m = " + Fixed(fgo_dd_match_radius_m, 3) +
+           ", must be in (0, 1000]";
+  }
+  if (!(fgo_prior_scale > 0 && std::isfinite(fgo_prior_scale) && fgo_prior_min_sigma_m > 0 &&
+        std::isfinite(fgo_prior_min_sigma_m) && fgo_prior_truncation > 0)) {
+    return "CollabOptions::fgo_prior_*: need scale > 0, min_sigma_m > 0, truncation > 0";
+  }
   if (!(dd_match.sigma_m > 0 && dd_match.truncation > 0 && dd_match.nlos_cost >= 0 &&
         dd_match.tie >= 0 && dd_match.min_satellites >= 2)) {
     return "CollabOptions::dd_match: need sigma_m > 0, truncation > 0, nlos_cost >= 0, "
@@ -198,6 +270,8 @@ CollabOptions CollabOptions::ForSystems(const std::array<bool, gnss::kNumConstel
   o.ls.systems = systems;
   o.dd.systems = systems;
   o.aided.sdm.grid.threads = threads;
+  o.sdm_fgo.fgo.spp = o.aided.spp;
+  o.sdm_fgo.tracker.sdm.grid.threads = threads;
   return o;
 }
 
@@ -207,16 +281,24 @@ CollaborativeSolver::CollaborativeSolver(const raytrace::Scene& scene,
     : scene_(scene),
       map_(map),
       options_(options),
-      aided_(scene, [&] {
-        aiding::AidedOptions a = options.aided;
-        a.method = aiding::AidedMethod::kSdmNeWls;
-        return a;
-      }()),
-      dd_grid_(scene, [&] {
-        aiding::CandidateGridOptions g = options.aided.sdm.grid;
-        g.radius_m = options.dd_match_radius_m;
-        return g;
-      }()),
+      aided_(scene,
+             [&] {
+               aiding::AidedOptions a = options.aided;
+               a.method = aiding::AidedMethod::kSdmNeWls;
+               return a;
+             }()),
+      dd_grid_(scene,
+               [&] {
+                 aiding::CandidateGridOptions g = options.aided.sdm.grid;
+                 g.radius_m = options.dd_match_radius_m;
+                 return g;
+               }()),
+      fgo_dd_grid_(scene,
+                   [&] {
+                     aiding::CandidateGridOptions g = options.aided.sdm.grid;
+                     g.radius_m = options.fgo_dd_match_radius_m;
+                     return g;
+                   }()),
       ls_(options.ls),
       helper_wls_([&] {
         gnss::SppOptions o = options.aided.spp;
@@ -283,10 +365,71 @@ std::optional<gnss::SppSolution> CollaborativeSolver::HelperFix(const ReceiverEp
   return best;
 }
 
+void CollaborativeSolver::Classify(const Eigen::Vector3d& pos_ecef,
+                                   const std::optional<Eigen::Vector3d>& fix_ecef,
+                                   ReceiverEpochResult& r) const {
+  r.predicted = map_.Lookup(gnss::GeodeticFromEcef(pos_ecef), aiding::LookupMethod::kBilinear);
+  if (r.predicted && r.predicted->state == aiding::PointState::kFix) {
+    r.predicted_error_m = r.predicted->error_m;
+    r.predicted_class = r.predicted->error_class;
+  }
+  if (options_.class_at_worst_of_sdm_and_fix && fix_ecef) {
+    const std::optional<aiding::ErrorLookup> at_fix =
+        map_.Lookup(gnss::GeodeticFromEcef(*fix_ecef), aiding::LookupMethod::kBilinear);
+    if (!at_fix || at_fix->state != aiding::PointState::kFix) {
+      r.predicted_error_m = kNaN;
+      r.predicted_class = aiding::ErrorClass::kBad;
+    } else if (std::isfinite(r.predicted_error_m) && at_fix->error_m > r.predicted_error_m) {
+      r.predicted_error_m = at_fix->error_m;
+      r.predicted_class = at_fix->error_class;
+    }
+  }
+}
+
+void CollaborativeSolver::DropStaleFactorGraphs(const gnss::GpsTime& now) {
+  const double window_s = options_.sdm_fgo.fgo.window_s;
+  std::erase_if(factor_graphs_,
+                [&](const auto& entry) { return now - entry.second.last_seen > window_s; });
+}
+
+fusion::SdmFgoSolver& CollaborativeSolver::FactorGraphOf(const std::string& id,
+                                                         const gnss::GpsTime& now) {
+  FactorGraph& g = factor_graphs_[id];
+  if (!g.solver) g.solver = std::make_unique<fusion::SdmFgoSolver>(scene_, options_.sdm_fgo);
+  g.last_seen = now;
+  return *g.solver;
+}
+
+std::optional<gnss::SppSolution> CollaborativeSolver::FgoHelperFix(const gnss::SppSolution& fgo,
+                                                                   int& exclusions) const {
+  if (!OnTheGround(fgo)) return std::nullopt;
+  gnss::SppSolution fix = fgo;
+  fix.used = AgreeingSatellites(fgo, options_.fgo_helper_max_residual_sigma, exclusions);
+  return fix;
+}
+
+void CollaborativeSolver::Forget(const std::string& id) {
+  factor_graphs_.erase(id);
+  last_fix_ecef_.erase(id);
+  static_memory_.erase(id);
+  static_helper_.erase(id);
+}
+
+std::vector<std::string> CollaborativeSolver::FactorGraphReceivers() const {
+  std::vector<std::string> ids;
+  for (const auto& [id, g] : factor_graphs_) ids.push_back(id);
+  return ids;
+}
+
 std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
     std::span<const ReceiverEpochInput> receivers, const gnss::NavData& nav) {
   const std::size_t n = receivers.size();
   std::vector<ReceiverEpochResult> out(n);
+  if (n > 0) {
+    gnss::GpsTime newest = receivers[0].rx_time;
+    for (const ReceiverEpochInput& in : receivers) newest = std::max(newest, in.rx_time);
+    DropStaleFactorGraphs(newest);
+  }
 
   // Layer one, receiver by receiver.
   std::vector<std::set<gnss::SatId>> kept_3dma(n), kept_dd2cc(n);
@@ -308,39 +451,40 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
                          : kept_dd2cc[i];
     }
     r.predicted_error_m = kNaN;
-    if (r.sdm_pos_ecef) {
-      r.predicted =
-          map_.Lookup(gnss::GeodeticFromEcef(*r.sdm_pos_ecef), aiding::LookupMethod::kBilinear);
-      if (r.predicted && r.predicted->state == aiding::PointState::kFix) {
-        r.predicted_error_m = r.predicted->error_m;
-        r.predicted_class = r.predicted->error_class;
-      }
-      if (options_.class_at_worst_of_sdm_and_fix && r.aided.matched()) {
-        const std::optional<aiding::ErrorLookup> at_fix = map_.Lookup(
-            gnss::GeodeticFromEcef(r.aided.initial.rx_pos_ecef), aiding::LookupMethod::kBilinear);
-        if (!at_fix || at_fix->state != aiding::PointState::kFix) {
-          r.predicted_error_m = kNaN;
-          r.predicted_class = aiding::ErrorClass::kBad;
-        } else if (std::isfinite(r.predicted_error_m) && at_fix->error_m > r.predicted_error_m) {
-          r.predicted_error_m = at_fix->error_m;
-          r.predicted_class = at_fix->error_class;
-        }
-      }
+    // The factor graph of this receiver, if it has one, fed every epoch it is seen.
+    if (options_.SolvesFactorGraph(in.id)) {
+      r.factor_graph = FactorGraphOf(in.id, in.rx_time).AddEpoch(in.rx_time, in.measurements, nav);
+    }
+    const gnss::SppSolution* sdm_fgo = r.sdm_fgo();
+    if (options_.UsesFactorGraph(in.id) && sdm_fgo != nullptr) {
+      r.layer_one = LayerOne::kFactorGraph;
+      r.layer_one_pos_ecef = sdm_fgo->rx_pos_ecef;
+      std::optional<Eigen::Vector3d> fgo_ecef;
+      if (const gnss::SppSolution* fgo = r.fgo()) fgo_ecef = fgo->rx_pos_ecef;
+      Classify(sdm_fgo->rx_pos_ecef, fgo_ecef, r);
+    } else if (r.sdm_pos_ecef) {
+      r.layer_one_pos_ecef = r.sdm_pos_ecef;
+      std::optional<Eigen::Vector3d> fix_ecef;
+      if (r.aided.matched()) fix_ecef = r.aided.initial.rx_pos_ecef;
+      Classify(*r.sdm_pos_ecef, fix_ecef, r);
     }
   }
 
   // CP-3DMA: the bad (and optionally medium) receivers from the good (optionally medium) ones,
   // each helping from a fix on the city's ground (CollabOptions::helper_max_height_error_m).
   const auto may_help = [&](const ReceiverEpochResult& r) {
-    return r.sdm_pos_ecef && std::isfinite(r.predicted_error_m) &&
+    return r.layer_one_pos_ecef && std::isfinite(r.predicted_error_m) &&
            (r.predicted_class == aiding::ErrorClass::kGood ||
             (options_.medium_helps && r.predicted_class == aiding::ErrorClass::kMedium));
   };
   for (std::size_t i = 0; i < n; ++i) {
-    if (may_help(out[i])) {
-      out[i].helper_fix =
-          HelperFix(receivers[i], out[i].aided.initial, nav, out[i].helper_fix_exclusions);
+    if (!may_help(out[i])) continue;
+    if (out[i].layer_one == LayerOne::kFactorGraph && out[i].fgo() != nullptr) {
+      out[i].helper_fix = FgoHelperFix(*out[i].fgo(), out[i].helper_fix_exclusions);
+      if (out[i].helper_fix) continue;
     }
+    out[i].helper_fix =
+        HelperFix(receivers[i], out[i].aided.initial, nav, out[i].helper_fix_exclusions);
   }
   // A static helper's position: the decayed mean of its helper fixes so far.
   std::vector<std::optional<Eigen::Vector3d>> static_helper_enu(n);
@@ -359,15 +503,15 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
   };
   for (std::size_t b = 0; b < n; ++b) {
     ReceiverEpochResult& r = out[b];
-    if (r.sdm_pos_ecef) {
+    if (r.layer_one_pos_ecef) {
       r.cp_3dma.status = CollabStatus::kOwn;
-      r.cp_3dma.pos_ecef = *r.sdm_pos_ecef;
+      r.cp_3dma.pos_ecef = *r.layer_one_pos_ecef;
     }
     // A static receiver's match runs in every epoch it has helpers, corrected or not, so that
     // its memory holds the epochs before the one in which it is to be corrected.
     const bool feed_only = !helped(r);
     const bool is_static = options_.dd_shadow_matching && options_.static_receivers.count(r.id);
-    if (!r.sdm_pos_ecef || (feed_only && !is_static)) continue;
+    if (!r.layer_one_pos_ecef || (feed_only && !is_static)) continue;
     CollabSolution scratch;
     CollabSolution& s = feed_only ? scratch : r.cp_3dma;
     std::vector<std::size_t> candidates;
@@ -381,7 +525,7 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       candidates.resize(static_cast<std::size_t>(options_.max_helpers));
     }
     const auto helper_pos_ecef = [&](std::size_t h) -> Eigen::Vector3d {
-      if (options_.helper_at_sdm) return *out[h].sdm_pos_ecef;
+      if (options_.helper_at_sdm) return *out[h].layer_one_pos_ecef;
       // The fix, at the city's ground height (the SDM position's): a helper's height is the
       // worst of its coordinates, and it enters every single difference.
       const aiding::ShadowMatcher& m = aided_.matcher();
@@ -407,7 +551,8 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
         s.helpers.push_back(std::move(c));
       }
       aiding::ShadowMatcher& matcher = aided_.matcher();
-      const Eigen::Vector3d sdm_enu = matcher.frame().EnuFromEcef(*r.sdm_pos_ecef);
+      // Around layer one's position: the SDM position, or sdm-fgo's.
+      const Eigen::Vector3d sdm_enu = matcher.frame().EnuFromEcef(*r.layer_one_pos_ecef);
       StaticCostMemory* memory = nullptr;
       if (options_.static_receivers.count(r.id)) {
         memory = &static_memory_
@@ -416,8 +561,9 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       }
       const Eigen::Vector2d centre_en =
           memory ? memory->Centre(sdm_enu.head<2>()) : Eigen::Vector2d(sdm_enu.head<2>());
+      const bool fgo_rover = r.layer_one == LayerOne::kFactorGraph;
       const std::vector<aiding::Candidate> lattice =
-          dd_grid_.Around(centre_en, matcher.CandidateUp(sdm_enu.z()));
+          (fgo_rover ? fgo_dd_grid_ : dd_grid_).Around(centre_en, matcher.CandidateUp(sdm_enu.z()));
       // Layer one's FDE of the rover only (its skymask exclusion is what the search replaces).
       const std::set<gnss::SatId> fde_excluded(r.aided.initial.excluded.begin(),
                                                r.aided.initial.excluded.end());
@@ -425,10 +571,30 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       for (const gnss::CodeMeasurement& m : receivers[b].measurements) {
         if (!fde_excluded.count(m.sat)) usable.insert(m.sat);
       }
-      const DdMatchReceiver rover{receivers[b].rx_time, receivers[b].measurements, usable,
-                                  *r.sdm_pos_ecef};
+      const DdMatchReceiver rover{
+          receivers[b].rx_time, receivers[b].measurements, usable, *r.layer_one_pos_ecef};
       s.dd_match = DdShadowMatch(lattice, matcher.frame(), r.aided.satellites, rover, helpers,
                                  nav, options_.dd_match);
+      if (fgo_rover && options_.fgo_prior && s.dd_match.matched && !memory) {
+        // sdm-fgo's position as a prior on the candidates (CollabOptions::fgo_prior).
+        Eigen::Matrix2d cov = r.sdm_fgo()->PosCovEnu().topLeftCorner<2, 2>();
+        cov *= options_.fgo_prior_scale * options_.fgo_prior_scale;
+        const double floor_m2 = options_.fgo_prior_min_sigma_m * options_.fgo_prior_min_sigma_m;
+        if (!cov.allFinite() || !(cov.determinant() > 0)) cov.setZero();
+        cov(0, 0) = std::max(cov(0, 0), floor_m2);
+        cov(1, 1) = std::max(cov(1, 1), floor_m2);
+        const Eigen::Matrix2d info = cov.inverse();
+        std::vector<double> cost = s.dd_match.candidate_cost;
+        for (std::size_t k = 0; k < lattice.size(); ++k) {
+          const Eigen::Vector2d d = lattice[k].pos_enu.head<2>() - sdm_enu.head<2>();
+          cost[k] += std::min(0.5 * d.dot(info * d), options_.fgo_prior_truncation);
+        }
+        const CostEstimate e = EstimateFromCosts(lattice, cost, options_.dd_match.tie);
+        s.dd_match.pos_enu = e.pos_enu;
+        s.dd_match.pos_ecef = matcher.frame().EcefFromEnu(e.pos_enu);
+        s.dd_match.best_cost = e.best_cost;
+        s.dd_match.num_best = e.num_best;
+      }
       if (memory && s.dd_match.matched) {
         const std::vector<double> average =
             memory->Update(lattice, s.dd_match.candidate_cost, r.rx_time);
@@ -455,7 +621,7 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
       }
       continue;
     }
-    const Eigen::Vector3d rover_apriori_ecef = *r.sdm_pos_ecef;
+    const Eigen::Vector3d rover_apriori_ecef = *r.layer_one_pos_ecef;
     std::vector<double> helper_error_m;
     for (const std::size_t h : candidates) {
       HelperContribution c = Baseline(dd_, receivers[b], kept_3dma[b], rover_apriori_ecef,

@@ -22,6 +22,14 @@
 //     receiver h, each weighted by the inverse of its horizontal variance (the fix's, or the
 //     helper fix's plus the baseline's), with the same two layers but no skymask.
 //
+// Layer one is the snapshot above for every receiver by default. A receiver named in
+// CollabOptions::fgo_receivers (or every one, fgo_all_receivers) is solved by a factor graph of
+// its own instead (fusion/sdm_graph.h: sdm-fgo in window mode with the plain fgo window beside
+// it), which the solver keeps between epochs: its class is the map's at the sdm-fgo position
+// (worst with the fgo fix), it helps from its fgo fix, and CP-3DMA searches around its sdm-fgo
+// position when it is to be corrected: what holds on a moving vehicle, where one epoch on its
+// own is the weak point.
+//
 // The same solver serves the offline runner (`canyon run`) and the live server, so both give
 // the same solutions. Frames and units: ECEF metres unless named otherwise.
 #pragma once
@@ -29,6 +37,7 @@
 #include <array>
 #include <cstddef>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <span>
@@ -42,6 +51,7 @@
 #include "canyon/aiding/candidate_grid.h"
 #include "canyon/aiding/errormap.h"
 #include "canyon/collab/dd_shadow_matching.h"
+#include "canyon/fusion/sdm_graph.h"
 #include "canyon/gnss/double_difference.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/measurement.h"
@@ -58,6 +68,14 @@ struct ReceiverEpochInput {
   gnss::GpsTime rx_time;  // the receiver's time tag
   std::vector<gnss::CodeMeasurement> measurements;
 };
+
+// Which layer one solved a receiver's epoch.
+enum class LayerOne {
+  kSnapshot,     // the epoch on its own: WLS-FDE, SDM, sdm-ne-wls (the paper's layer one)
+  kFactorGraph,  // the receiver's factor graph over its last epochs: fgo and sdm-fgo
+};
+std::string_view ToString(LayerOne layer);  // "snapshot", "fgo"
+std::optional<LayerOne> LayerOneFromString(std::string_view name);
 
 struct CollabOptions {
   // Layer one: the WLS-FDE fix, shadow matching and the skymask NLOS exclusion (method
@@ -125,12 +143,64 @@ struct CollabOptions {
   // helper.
   bool class_at_worst_of_sdm_and_fix = true;
 
+  // Layer one from a factor graph of the receiver's own (fusion::SdmFgoSolver, window mode:
+  // causal, as the live server needs it) for the receivers in fgo_receivers (ids), or for every
+  // receiver with fgo_all_receivers. For them, in every epoch whose sdm-fgo has a position:
+  //  - the class is the map's at the sdm-fgo position, the worse of that and the map's at the
+  //    fgo fix with class_at_worst_of_sdm_and_fix (as the snapshot's SDM and WLS-FDE);
+  //  - the helper fix is the fgo fix with the satellites whose graph residual is within
+  //    fgo_helper_max_residual_sigma of their sigma, when it is on the ground
+  //    (helper_max_height_error_m); otherwise the snapshot's (the WLS-FDE fix or its repair);
+  //  - CP-3DMA keeps the sdm-fgo position when it does not correct the receiver, and searches
+  //    around it when it does.
+  // An epoch without an sdm-fgo position (the first fix not yet there) is the snapshot's. The
+  // other receivers' layer one is the snapshot's exactly, whatever the factor graphs do.
+  // sdm_fgo.fgo.mode must be kWindow and sdm_fgo.integrity.enabled on (the fgo window runs
+  // beside sdm-fgo for it).
+  fusion::SdmFgoOptions sdm_fgo = [] {
+    fusion::SdmFgoOptions o;
+    o.fgo.mode = fusion::FgoMode::kWindow;
+    // Skymasks kept per receiver's tracker (the cache only saves tracing: the results do not
+    // depend on it); 5000 lattice points are ~15 MB, four times a 40 m search area.
+    o.tracker.sdm.grid.max_cached_points = 5000;
+    return o;
+  }();
+  std::set<std::string> fgo_receivers;
+  bool fgo_all_receivers = false;
+  // The factor graph also for the receivers whose layer one is the snapshot, so that their fgo
+  // and sdm-fgo are reported (ReceiverEpochResult::factor_graph); it changes nothing else.
+  bool fgo_report_all = false;
+  double fgo_helper_max_residual_sigma = 3.0;
+  // CP-3DMA of a factor-graph receiver: the lattice within fgo_dd_match_radius_m of its
+  // sdm-fgo position (sdm-fgo's p95 is 10-25 m where the snapshot SDM's reaches 50-90 m), and,
+  // with fgo_prior, that position as a prior on the candidates: each one's cost plus
+  // min(d^T C^-1 d / 2, fgo_prior_truncation), d its horizontal offset from the sdm-fgo
+  // position, C sdm-fgo's east-north covariance times fgo_prior_scale^2 with sigmas of at least
+  // fgo_prior_min_sigma_m: the receiver's own track and the helpers' single differences
+  // together, the prior truncated like a satellite's term so that an sdm-fgo in the wrong
+  // street costs a bounded amount. Measured on urban-drive.yaml (docs/collab.md): without the
+  // prior the corrected epochs' CP-3DMA is worse than sdm-fgo there (median 7.1 against 2.5 m).
+  double fgo_dd_match_radius_m = 40.0;
+  bool fgo_prior = true;
+  double fgo_prior_scale = 1.0;
+  double fgo_prior_min_sigma_m = 1.0;
+  double fgo_prior_truncation = 8.0;
+
   // "" or the first invalid member, e.g. "CollabOptions::max_helpers = 0, must be >= 1".
   std::string Validate() const;
 
-  // The defaults with `systems` (the constellations used) for the WLS-FDE fix, the LS and the
-  // double differences, and `threads` for shadow matching's grid (0: the hardware's; results
-  // do not depend on it): what `canyon run`, `canyon server` and the tests solve with.
+  // Whether the receiver's layer one is the factor graph, and whether it has one at all.
+  bool UsesFactorGraph(const std::string& id) const {
+    return fgo_all_receivers || fgo_receivers.count(id) > 0;
+  }
+  bool SolvesFactorGraph(const std::string& id) const {
+    return fgo_report_all || UsesFactorGraph(id);
+  }
+
+  // The defaults with `systems` (the constellations used) for the WLS-FDE fix, the LS, the
+  // double differences and the factor graph (sdm_fgo.fgo.spp = aided.spp), and `threads` for
+  // shadow matching's grids (0: the hardware's; results do not depend on it): what
+  // `canyon run`, `canyon server` and the tests solve with.
   static CollabOptions ForSystems(const std::array<bool, gnss::kNumConstellations>& systems,
                                   int threads);
 };
@@ -182,7 +252,21 @@ struct ReceiverEpochResult {
   // receivers whose class lets them help; nullopt when none is on the ground. Its position and
   // used satellites are the helper's in the single differences.
   std::optional<gnss::SppSolution> helper_fix;
-  int helper_fix_exclusions = 0;  // satellites its FDE or the repair left out
+  int helper_fix_exclusions = 0;  // satellites its FDE or the repair left out (or, from an
+                                  // fgo fix, those beyond fgo_helper_max_residual_sigma)
+
+  // The receiver's factor graph at this epoch (CollabOptions::SolvesFactorGraph): .fgo the
+  // fgo window, .result sdm-fgo after its integrity check, .sdm the tracker; nullopt without.
+  std::optional<fusion::SdmFgoEpoch> factor_graph;
+  // What classified this epoch, gave its helper fix and CP-3DMA's centre.
+  LayerOne layer_one = LayerOne::kSnapshot;
+  // Layer one's position: sdm_pos_ecef (snapshot) or sdm-fgo's (factor graph); CP-3DMA's
+  // own position and the centre of its search.
+  std::optional<Eigen::Vector3d> layer_one_pos_ecef;
+
+  // fgo's and sdm-fgo's solutions when they have a position, else nullptr.
+  const gnss::SppSolution* fgo() const;
+  const gnss::SppSolution* sdm_fgo() const;
 };
 
 class CollaborativeSolver {
@@ -195,16 +279,46 @@ class CollaborativeSolver {
 
   // Solves one epoch of every receiver given (ids unique; their time tags within
   // options.dd.max_epoch_offset_s of each other for the double differences: receivers further
-  // apart neither help nor are helped). Results in the order of `receivers`. Keeps, per
-  // receiver id, its last fix as the next epoch's starting point (it changes nothing but the
-  // iterations).
+  // apart neither help nor are helped). Results in the order of `receivers`. Epochs come in
+  // time order. Keeps, per receiver id, its last fix as the next epoch's starting point (it
+  // changes nothing but the iterations), and the factor graph of the receivers that have one.
+  //
+  // The state is bounded per receiver: a factor graph holds its last sdm_fgo.fgo.window_s
+  // (30 s) of epochs and a tracker with at most sdm_fgo.tracker.sdm.grid.max_cached_points
+  // skymasks, and starts anew after a gap longer than sdm_fgo.fgo.max_gap_s (5 s); it is
+  // dropped when its receiver has not been seen for longer than the window (by the time tags
+  // of the epochs solved) and by Forget.
   std::vector<ReceiverEpochResult> SolveEpoch(std::span<const ReceiverEpochInput> receivers,
                                               const gnss::NavData& nav);
+
+  // Drops everything kept for the receiver `id` (its factor graph, its last fix, its static
+  // memories): the live server calls it when an agent has left. A receiver seen again starts
+  // anew. Not thread-safe: call it from the thread that calls SolveEpoch.
+  void Forget(const std::string& id);
+  // The receivers that have a factor graph now.
+  std::vector<std::string> FactorGraphReceivers() const;
 
   const CollabOptions& options() const { return options_; }
 
  private:
+  struct FactorGraph {
+    std::unique_ptr<fusion::SdmFgoSolver> solver;
+    gnss::GpsTime last_seen;  // the time tag of its last epoch
+  };
+
   bool OnTheGround(const gnss::SppSolution& fix) const;
+  // The class and predicted error of r at `pos_ecef`, the worse of that and the map's at
+  // `fix_ecef` when given (class_at_worst_of_sdm_and_fix).
+  void Classify(const Eigen::Vector3d& pos_ecef,
+                const std::optional<Eigen::Vector3d>& fix_ecef,
+                ReceiverEpochResult& r) const;
+  // The factor graph of a receiver, created on first sight; drops the ones not seen for
+  // longer than the window before `now`.
+  fusion::SdmFgoSolver& FactorGraphOf(const std::string& id, const gnss::GpsTime& now);
+  void DropStaleFactorGraphs(const gnss::GpsTime& now);
+  // The helper fix of a factor-graph receiver from its fgo fix, if on the ground.
+  std::optional<gnss::SppSolution> FgoHelperFix(const gnss::SppSolution& fgo,
+                                                int& exclusions) const;
   // ReceiverEpochResult::helper_fix of a receiver whose WLS-FDE fix is `fix`.
   std::optional<gnss::SppSolution> HelperFix(const ReceiverEpochInput& in,
                                              const gnss::SppSolution& fix,
@@ -216,12 +330,14 @@ class CollaborativeSolver {
   CollabOptions options_;
   aiding::AidedSolver aided_;
   aiding::CandidateGrid dd_grid_;  // dd_shadow_matching's lattice (its own radius and cache)
+  aiding::CandidateGrid fgo_dd_grid_;  // the same lattice within fgo_dd_match_radius_m
   gnss::SppSolver ls_;
   gnss::SppSolver helper_wls_;  // the repair of a helper's fix (aided.spp as plain WLS)
   gnss::DoubleDifferenceSolver dd_;
   std::map<std::string, Eigen::Vector3d> last_fix_ecef_;
   std::map<std::string, StaticCostMemory> static_memory_;  // of options_.static_receivers
   std::map<std::string, DecayingMean<Eigen::Vector3d>> static_helper_;  // mesh ENU fixes
+  std::map<std::string, FactorGraph> factor_graphs_;
 };
 
 }  // namespace canyon::collab
