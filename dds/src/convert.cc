@@ -514,16 +514,22 @@ Result<msg::MethodSolution> ToMethodSolution(const collab::ReceiverEpochResult& 
     excluded = result.aided.excluded_nlos;
   } else if (method == "sdm") {
     pos = result.sdm_pos_ecef;
+  } else if (method == "fgo" || method == "sdm-fgo") {
+    // A receiver without a factor graph: no position, the status of an empty solution.
+    static const gnss::SppSolution kNone;
+    const gnss::SppSolution* graph = method == "fgo" ? result.fgo() : result.sdm_fgo();
+    spp = graph != nullptr ? graph : &kNone;
   } else if (method == "cp-dd2cc") {
     cp = &result.cp_dd2cc;
   } else if (method == "cp-3dma") {
     cp = &result.cp_3dma;
   } else {
     out.error = "method '" + std::string(method) +
-                "': expected ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc or cp-3dma";
+                "': expected ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc or cp-3dma";
     return out;
   }
-  const bool own_position = method == "ls" || method == "wls-fde" || method == "sdm-ne-wls";
+  const bool own_position = method == "ls" || method == "wls-fde" || method == "sdm-ne-wls" ||
+                            method == "fgo" || method == "sdm-fgo";
   if (own_position && gnss::HasPosition(spp->status)) pos = spp->rx_pos_ecef;
   if (cp != nullptr && cp->status != collab::CollabStatus::kNoFix) pos = cp->pos_ecef;
   excluded.insert(excluded.begin(), spp->excluded.begin(), spp->excluded.end());

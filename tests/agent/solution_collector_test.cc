@@ -89,7 +89,7 @@ TEST(SolutionCollectorTest, WritesItsOwnValidSolutionsPerMethodAndCountsTheRest)
   EXPECT_EQ(n.other_agents, 1u);
   EXPECT_EQ(n.invalid, 2u);
   EXPECT_EQ(n.accepted, 3u + 2u);
-  EXPECT_EQ(n.written, 18u);
+  EXPECT_EQ(n.written, 3u * kNumMethods);  // every method of the three epochs
   EXPECT_EQ(n.duplicates, 1u);
   EXPECT_EQ(n.without_position, 1u);
   EXPECT_NE(n.last_invalid.find("method 'rtk'"), std::string::npos) << n.last_invalid;

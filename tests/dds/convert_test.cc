@@ -318,6 +318,18 @@ collab::ReceiverEpochResult SampleResult() {
     r.cp_3dma.helpers.push_back(h);
   }
   r.cp_dd2cc.status = collab::CollabStatus::kNoFix;
+  // The factor graph: fgo solved (one satellite down-weighted), sdm-fgo fell back to it with
+  // a position of its own here (the message carries what the result holds).
+  fusion::SdmFgoEpoch g;
+  g.fgo.status = fusion::FgoStatus::kSolved;
+  g.fgo.solution = wls;
+  g.fgo.solution.status = gnss::SppStatus::kConverged;
+  g.fgo.solution.rx_pos_ecef = {-2418005.0, 5385005.0, 2405005.0};
+  g.fgo.solution.excluded = {{gnss::Constellation::kGlonass, 3}};
+  g.result = g.fgo;
+  g.result.solution.rx_pos_ecef = {-2418006.0, 5385006.0, 2405006.0};
+  g.result.solution.excluded.clear();
+  r.factor_graph = g;
   return r;
 }
 
@@ -337,6 +349,8 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
       {"wls-fde", true, r.aided.initial.rx_pos_ecef, gnss::SppStatus::kFaultNotIsolated, 1, "", {}},
       {"sdm", true, *r.sdm_pos_ecef, gnss::SppStatus::kFaultNotIsolated, 1, "", {}},
       {"sdm-ne-wls", true, r.aided.solution.rx_pos_ecef, gnss::SppStatus::kConverged, 2, "", {}},
+      {"fgo", true, r.fgo()->rx_pos_ecef, gnss::SppStatus::kConverged, 1, "", {}},
+      {"sdm-fgo", true, r.sdm_fgo()->rx_pos_ecef, gnss::SppStatus::kConverged, 0, "", {}},
       {"cp-dd2cc",
        false,
        Eigen::Vector3d::Zero(),
@@ -387,6 +401,22 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
             (std::vector<gnss::SatId>{{gnss::Constellation::kGps, 7},
                                       {gnss::Constellation::kGlonass, 5}}));
 
+  // A receiver without a factor graph, or whose graph has no solution yet: fgo and sdm-fgo
+  // without a position, still in the message.
+  collab::ReceiverEpochResult no_graph = r;
+  no_graph.factor_graph.reset();
+  for (const char* method : {"fgo", "sdm-fgo"}) {
+    const Result<msg::MethodSolution> m = ToMethodSolution(no_graph, method);
+    ASSERT_TRUE(m.ok()) << m.error;
+    EXPECT_FALSE(m.value.has_position()) << method;
+    EXPECT_EQ(m.value.spp_status(), "too-few-satellites") << method;
+  }
+  no_graph.factor_graph = r.factor_graph;
+  no_graph.factor_graph->result.status = fusion::FgoStatus::kNoSolution;
+  EXPECT_FALSE(ToMethodSolution(no_graph, "sdm-fgo").value.has_position());
+  EXPECT_TRUE(ToMethodSolution(no_graph, "fgo").value.has_position());
+  EXPECT_EQ(ToSolutionMessage(no_graph).value.methods().size(), 8u);
+
   // A borrowed position where the SPP had none is "converged", as canyon run writes it.
   collab::ReceiverEpochResult no_spp = r;
   no_spp.aided.initial.status = gnss::SppStatus::kTooFewSatellites;
@@ -398,7 +428,8 @@ TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
   EXPECT_FALSE(SolutionsFromMessage(ToSolutionMessage(no_spp).value)[0].predicted_error_m);
 
   EXPECT_EQ(ToMethodSolution(r, "rtk").error,
-            "method 'rtk': expected ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc or cp-3dma");
+            "method 'rtk': expected ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc or "
+            "cp-3dma");
   // A list over its capacity fails the message, with the method named.
   collab::ReceiverEpochResult crowded = r;
   crowded.cp_3dma.helpers.assign(kHelperCapacity + 1, r.cp_3dma.helpers[0]);

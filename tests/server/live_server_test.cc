@@ -221,7 +221,7 @@ TEST_F(LiveServerTest, ASolverThatThrowsCostsItsEpochOnly) {
   // Solved without navigation data: said once.
   EXPECT_NE(events.find("solved without navigation data"), std::string::npos);
   const auto rows = testing::CsvRows(out / "server-log.csv");
-  EXPECT_EQ(rows.size(), 1u + 2u * 6u);
+  EXPECT_EQ(rows.size(), 1u + 2u * std::size(dds::kSolutionMethods));
   fs::remove_all(out);
 }
 
@@ -287,8 +287,9 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
     for (int k = 0; k < kEpochs; ++k) {
       for (auto& a : agents) EXPECT_EQ(a->Publish(k), "");
     }
-    const std::size_t rows = 1 + kAgents * kEpochs * 6;
-    EXPECT_TRUE(WaitFor(10.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == rows; }));
+    const std::size_t rows = 1 + kAgents * kEpochs * std::size(dds::kSolutionMethods);
+    EXPECT_TRUE(
+        WaitFor(10.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == rows; }));
     running.Stop();
     EXPECT_EQ(running.summary.stats.epochs_processed, static_cast<std::uint64_t>(kEpochs));
     EXPECT_EQ(running.summary.stats.solutions_published,
@@ -299,7 +300,7 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
   };
   const std::vector<std::string> serial = run("serial", false);
   const std::vector<std::string> parallel = run("parallel", true);
-  ASSERT_EQ(serial.size(), 1u + kAgents * kEpochs * 6);
+  ASSERT_EQ(serial.size(), 1u + kAgents * kEpochs * std::size(dds::kSolutionMethods));
   EXPECT_EQ(parallel, serial);
   EXPECT_EQ(serial[1].substr(0, serial[1].find(',')), "RX0");
   EXPECT_NE(serial[1].find(",ls,1,"), std::string::npos) << serial[1];
@@ -339,10 +340,13 @@ TEST_F(LiveServerTest, APerAgentSolverSolvesEachSampleAsItComes) {
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(testing::CsvRows(out / "server-log.csv").size(), 1u);  // the header alone
   ASSERT_EQ(b.Publish(0), "");
-  ASSERT_TRUE(WaitFor(5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 13u; }));
+  const std::size_t methods = std::size(dds::kSolutionMethods);
+  ASSERT_TRUE(WaitFor(
+      5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 1u + 2u * methods; }));
   ASSERT_EQ(a.Publish(1), "");
   ASSERT_EQ(b.Publish(1), "");
-  ASSERT_TRUE(WaitFor(5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 19u; }));
+  ASSERT_TRUE(WaitFor(
+      5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 1u + 3u * methods; }));
   running.Stop();
   const ServerStats& st = running.summary.stats;
   EXPECT_EQ(st.epochs_processed, 2u);

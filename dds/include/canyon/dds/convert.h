@@ -107,7 +107,7 @@ gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, do
 // The methods a solution message carries, as canyon run names them, in the order the server
 // writes them.
 inline constexpr std::string_view kSolutionMethods[] = {
-    "ls", "wls-fde", "sdm", "sdm-ne-wls", "cp-dd2cc", "cp-3dma"};
+    "ls", "wls-fde", "sdm", "sdm-ne-wls", "fgo", "sdm-fgo", "cp-dd2cc", "cp-3dma"};
 inline constexpr std::size_t kMethodSolutionCapacity = 8;  // Solution::methods
 
 // One receiver epoch's solutions, one per method of kSolutionMethods in that order, as canyon
@@ -115,6 +115,9 @@ inline constexpr std::size_t kMethodSolutionCapacity = 8;  // Solution::methods
 //   ls          result.ls
 //   wls-fde     result.aided.initial
 //   sdm-ne-wls  result.aided.solution; excluded = FDE-excluded then result.aided.excluded_nlos
+//   fgo         result.fgo(), sdm-fgo result.sdm_fgo(): the factor graph's solutions (used: the
+//               satellites in the graph, excluded: those its robust loss down-weighted); no
+//               position for a receiver without a factor graph
 //   sdm, cp-dd2cc, cp-3dma
 //               their position with the wls-fde solution's status, covariance and satellites
 //               (a position with a status that has none is reported as "converged"); cp-*:
