@@ -140,6 +140,18 @@ AdmitResult EpochAssembler::Add(Arrival arrival, double now_s) {
 
 bool EpochAssembler::MarkLost(const std::string& agent_id) { return alive_.erase(agent_id) > 0; }
 
+bool EpochAssembler::Holds(const std::string& agent_id) const {
+  for (const Group& g : pending_) {
+    if (g.by_agent.count(agent_id)) return true;
+  }
+  for (const AssembledEpoch& e : overflowed_) {
+    for (const Arrival& a : e.arrivals) {
+      if (a.input.id == agent_id) return true;
+    }
+  }
+  return false;
+}
+
 bool EpochAssembler::Ready(const Group& g, double now_s) const {
   if (now_s >= g.first_arrival_s + options_.wait_s) return true;
   return Complete(g);

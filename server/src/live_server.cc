@@ -16,6 +16,7 @@
 #include <fstream>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 #include <utility>
 
@@ -237,10 +238,17 @@ std::string LiveServerOptions::Validate() const {
   return "";
 }
 
+// What the worker does next: solve an epoch, or forget an agent.
+struct WorkItem {
+  AssembledEpoch epoch;
+  std::string forget;  // non-empty: forget this agent (no epoch)
+};
+
 struct LiveServer::State {
   LiveServerOptions options;
   SolveFunction solve;              // one of the two
   AgentSolveFunction solve_agent;
+  ForgetFunction forget;  // may be empty
   std::unique_ptr<dds::Participant> participant;
   std::unique_ptr<dds::Reader<msg::RawEpoch>> raw_reader;
   std::unique_ptr<dds::Reader<msg::NavData>> nav_reader;
@@ -253,6 +261,8 @@ struct LiveServer::State {
   NavSources nav;
   std::optional<gnss::GpsTime> newest_accepted;  // the validation's reference time
   Clock::time_point start = Clock::now();
+  // Agents lost whose samples are still in open groups: forgotten once none is.
+  std::set<std::string> to_forget;
 
   // Shared by both threads, under `mutex`.
   std::mutex mutex;
@@ -267,7 +277,7 @@ struct LiveServer::State {
   // The released epochs, from intake to the worker.
   std::mutex queue_mutex;
   std::condition_variable queue_cv;
-  std::deque<AssembledEpoch> queue;
+  std::deque<WorkItem> queue;
   bool intake_done = false;
   bool worker_busy = false;
 
@@ -278,10 +288,12 @@ struct LiveServer::State {
   State(const LiveServerOptions& o,
         gnss::NavData file_nav,
         SolveFunction s,
-        AgentSolveFunction sa)
+        AgentSolveFunction sa,
+        ForgetFunction f)
       : options(o),
         solve(std::move(s)),
         solve_agent(std::move(sa)),
+        forget(std::move(f)),
         assembler(o.assembler),
         nav(std::move(file_nav)) {
     stats.latency_from_reception = LatencyWindow(o.latency_window);
@@ -334,6 +346,9 @@ struct LiveServer::State {
   void TakeNav();
   std::size_t TakeRaw();  // samples taken
   void Enqueue(std::vector<AssembledEpoch> epochs);
+  // Queues the forgetting of the lost agents none of whose samples wait in an open group.
+  void EnqueueForgets();
+  void Forget(const std::string& agent);
   void PublishStatus();
   void Worker();
   void Solve(AssembledEpoch& epoch);
@@ -410,6 +425,7 @@ std::size_t LiveServer::State::TakeRaw() {
       continue;
     }
     if (!newest_accepted || *newest_accepted < t) newest_accepted = t;
+    to_forget.erase(agent);  // back before it was forgotten: its state stays
     std::lock_guard<std::mutex> lock(mutex);
     if (job) {
       job->nav = nav_snapshot;
@@ -427,6 +443,7 @@ std::size_t LiveServer::State::TakeRaw() {
   if (pool) pool->Submit(batch);
   for (const std::string& agent : taken.lost) {
     if (!assembler.MarkLost(agent)) continue;  // never accepted (e.g. an invalid id), or known lost
+    if (forget) to_forget.insert(agent);
     std::lock_guard<std::mutex> lock(mutex);
     ++stats.agents_lost;
     EventLocked("lost " + agent + " alive=" + std::to_string(assembler.alive_agents().size()));
@@ -439,9 +456,46 @@ void LiveServer::State::Enqueue(std::vector<AssembledEpoch> epochs) {
   if (epochs.empty()) return;
   {
     std::lock_guard<std::mutex> lock(queue_mutex);
-    for (AssembledEpoch& e : epochs) queue.push_back(std::move(e));
+    for (AssembledEpoch& e : epochs) queue.push_back({std::move(e), {}});
   }
   queue_cv.notify_one();
+}
+
+void LiveServer::State::EnqueueForgets() {
+  std::vector<std::string> ready;
+  for (auto it = to_forget.begin(); it != to_forget.end();) {
+    if (assembler.Holds(*it)) {
+      ++it;
+      continue;
+    }
+    ready.push_back(*it);
+    it = to_forget.erase(it);
+  }
+  if (ready.empty()) return;
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex);
+    for (std::string& agent : ready) queue.push_back({{}, std::move(agent)});
+  }
+  queue_cv.notify_one();
+}
+
+void LiveServer::State::Forget(const std::string& agent) {
+  std::string error;
+  try {
+    forget(agent);
+  } catch (const std::exception& e) {
+    error = OneLine(e.what());
+  } catch (...) {
+    error = "unknown exception";
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  if (!error.empty()) {
+    ++stats.solve_failures;
+    EventLocked("forget " + agent + " failed: " + error);
+  } else {
+    EventLocked("forgot " + agent);
+  }
+  FlushLocked();
 }
 
 void LiveServer::State::PublishStatus() {
@@ -470,16 +524,20 @@ void LiveServer::State::PublishStatus() {
 
 void LiveServer::State::Worker() {
   for (;;) {
-    AssembledEpoch epoch;
+    WorkItem item;
     {
       std::unique_lock<std::mutex> lock(queue_mutex);
       queue_cv.wait(lock, [&] { return !queue.empty() || intake_done; });
       if (queue.empty()) return;  // intake done and nothing left
-      epoch = std::move(queue.front());
+      item = std::move(queue.front());
       queue.pop_front();
       worker_busy = true;
     }
-    Solve(epoch);
+    if (item.forget.empty()) {
+      Solve(item.epoch);
+    } else {
+      Forget(item.forget);
+    }
     std::lock_guard<std::mutex> lock(queue_mutex);
     worker_busy = false;
   }
@@ -665,34 +723,39 @@ std::string LiveServer::events_path() const { return state_->events_path; }
 
 dds::Result<std::unique_ptr<LiveServer>> LiveServer::Create(const LiveServerOptions& options,
                                                             gnss::NavData file_nav,
-                                                            SolveFunction solve) {
+                                                            SolveFunction solve,
+                                                            ForgetFunction forget) {
   if (!solve) {
     dds::Result<std::unique_ptr<LiveServer>> out;
     out.error = "LiveServer: no solve function";
     return out;
   }
-  return Make(options, std::move(file_nav), std::move(solve), {});
+  return Make(options, std::move(file_nav), std::move(solve), {}, std::move(forget));
 }
 
 dds::Result<std::unique_ptr<LiveServer>> LiveServer::CreatePerAgent(
-    const LiveServerOptions& options, gnss::NavData file_nav, AgentSolveFunction solve_agent) {
+    const LiveServerOptions& options,
+    gnss::NavData file_nav,
+    AgentSolveFunction solve_agent,
+    ForgetFunction forget) {
   if (!solve_agent) {
     dds::Result<std::unique_ptr<LiveServer>> out;
     out.error = "LiveServer: no solve function";
     return out;
   }
-  return Make(options, std::move(file_nav), {}, std::move(solve_agent));
+  return Make(options, std::move(file_nav), {}, std::move(solve_agent), std::move(forget));
 }
 
 dds::Result<std::unique_ptr<LiveServer>> LiveServer::Make(const LiveServerOptions& options,
                                                           gnss::NavData file_nav,
                                                           SolveFunction solve,
-                                                          AgentSolveFunction solve_agent) {
+                                                          AgentSolveFunction solve_agent,
+                                                          ForgetFunction forget) {
   dds::Result<std::unique_ptr<LiveServer>> out;
   out.error = options.Validate();
   if (!out.ok()) return out;
   auto state = std::make_unique<State>(
-      options, std::move(file_nav), std::move(solve), std::move(solve_agent));
+      options, std::move(file_nav), std::move(solve), std::move(solve_agent), std::move(forget));
   if (state->solve_agent) {
     state->pool = std::make_unique<SolvePool>(options.solve_threads, state->solve_agent);
   }
@@ -773,6 +836,7 @@ ServerSummary LiveServer::Run(const std::atomic<bool>& stop) {
     now_s = s.Uptime_s();
     if (taken > 0) last_sample_s = now_s;
     s.Enqueue(s.assembler.Poll(now_s));
+    s.EnqueueForgets();
     if (now_s >= next_status_s) {
       s.PublishStatus();
       next_status_s = now_s + s.options.status_period_s;
@@ -793,6 +857,7 @@ ServerSummary LiveServer::Run(const std::atomic<bool>& stop) {
 
   // Finish: the open epochs too, then the worker's queue; a last status; the logs closed.
   s.Enqueue(s.assembler.Flush());
+  s.EnqueueForgets();
   {
     std::lock_guard<std::mutex> lock(s.queue_mutex);
     s.intake_done = true;

@@ -174,7 +174,11 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
                       "--threads",
                       "2",
                       "--max-agents",
-                      "512"},
+                      "512",
+                      // Every agent's own factor graph (static receivers, but any agent may
+                      // ask for it): fgo and sdm-fgo published with a position too.
+                      "--layer-one",
+                      "fgo"},
                      WorkDir() / "server-stderr.txt"));
   ASSERT_GT(server.pid(), 0);
 
@@ -288,7 +292,8 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
   for (const auto& [key, a] : solutions) {
     const auto& [agent, time_ns, method] = key;
     EXPECT_TRUE(agent == "RX1" || agent == "RX2") << agent;
-    // RX1 and RX2 stand in the open: every method has a position at every epoch.
+    // RX1 and RX2 stand in the open: every method has a position at every epoch (fgo and
+    // sdm-fgo too, their factor graph's window from the first epoch on).
     EXPECT_TRUE(a.has_position) << agent << " " << method << " " << time_ns;
   }
 
@@ -465,6 +470,11 @@ TEST_F(ServerCliTest, BadUsageAndInputGiveTheirExitCodes) {
   r = RunCommand(Canyon("server" + scenario + " --transport carrier-pigeon"));
   EXPECT_EQ(r.exit_code, 64);
   EXPECT_NE(r.err.find("--transport: expected loopback or all-interfaces"), std::string::npos);
+  r = RunCommand(Canyon("server" + scenario + " --layer-one kalman"));
+  EXPECT_EQ(r.exit_code, 64);
+  EXPECT_NE(r.err.find("--layer-one: expected auto, snapshot or fgo, got 'kalman'"),
+            std::string::npos)
+      << r.err;
   // 66: missing input.
   r = RunCommand(Canyon("server" + scenario + " --errormap " + Quoted((out / "none").string())));
   EXPECT_EQ(r.exit_code, 66) << r.err;

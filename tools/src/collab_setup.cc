@@ -38,4 +38,60 @@ int ChooseScene(const scenarios::PreparedScenario& p,
   return kExitOk;
 }
 
+std::string_view ToString(LayerOneChoice c) {
+  switch (c) {
+    case LayerOneChoice::kAuto:
+      return "auto";
+    case LayerOneChoice::kSnapshot:
+      return "snapshot";
+    case LayerOneChoice::kFgo:
+      return "fgo";
+  }
+  return "?";
+}
+
+std::optional<LayerOneChoice> LayerOneChoiceFromString(std::string_view name) {
+  for (const LayerOneChoice c :
+       {LayerOneChoice::kAuto, LayerOneChoice::kSnapshot, LayerOneChoice::kFgo}) {
+    if (ToString(c) == name) return c;
+  }
+  return std::nullopt;
+}
+
+void ApplyLayerOne(LayerOneChoice choice,
+                   const std::vector<scenarios::ReceiverSpec>* receivers,
+                   collab::CollabOptions& options) {
+  options.fgo_receivers.clear();
+  options.fgo_all_receivers = false;
+  switch (choice) {
+    case LayerOneChoice::kSnapshot:
+      return;
+    case LayerOneChoice::kFgo:
+      options.fgo_all_receivers = true;
+      return;
+    case LayerOneChoice::kAuto:
+      if (receivers == nullptr) {
+        options.fgo_all_receivers = true;
+        return;
+      }
+      for (const scenarios::ReceiverSpec& r : *receivers) {
+        if (!r.position) options.fgo_receivers.insert(r.id);
+      }
+      return;
+  }
+}
+
+std::string LayerOneText(const collab::CollabOptions& options,
+                         const std::vector<std::string>& ids) {
+  std::string fgo, snapshot;
+  for (const std::string& id : ids) {
+    std::string& list = options.UsesFactorGraph(id) ? fgo : snapshot;
+    list += (list.empty() ? "" : ", ") + id;
+  }
+  if (snapshot.empty() && fgo.empty()) return "snapshot";
+  if (snapshot.empty()) return "the factor graph (fgo, sdm-fgo) for every receiver";
+  if (fgo.empty()) return "the snapshot (wls-fde, sdm, sdm-ne-wls) for every receiver";
+  return "the factor graph (fgo, sdm-fgo) for " + fgo + "; the snapshot for " + snapshot;
+}
+
 }  // namespace canyon::tools

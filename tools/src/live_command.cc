@@ -31,6 +31,7 @@
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/scenarios/scenario.h"
+#include "collab_setup.h"
 #include "commands.h"
 #include "report.h"
 
@@ -56,6 +57,7 @@ struct LiveArgs {
   int threads = 0;
   double prepare_timeout_s = 600.0;
   double linger_s = 3.0;
+  std::string layer_one = "auto";  // passed to the server (canyon run's --layer-one)
 };
 
 std::atomic<bool> g_stop{false};
@@ -193,6 +195,9 @@ std::string CheckUsage(const LiveArgs& a) {
   if (a.threads < 0) return "--threads: must be >= 0 (0 = all hardware threads)";
   if (!(a.prepare_timeout_s > 0.0)) return "--prepare-timeout-s: must be > 0 (s)";
   if (!(a.linger_s >= 0.0)) return "--linger-s: must be >= 0 (s)";
+  if (!LayerOneChoiceFromString(a.layer_one)) {
+    return "--layer-one: expected auto, snapshot or fgo, got '" + a.layer_one + "'";
+  }
   return "";
 }
 
@@ -294,7 +299,9 @@ int RunLive(const LiveArgs& a) {
                  "--expect-agents",
                  std::to_string(n_agents),
                  "--threads",
-                 threads};
+                 threads,
+                 "--layer-one",
+                 a.layer_one};
   if (!a.errormap_dir.empty()) {
     server.args.insert(server.args.end(), {"--errormap", a.errormap_dir});
   }
@@ -503,6 +510,10 @@ void RegisterLive(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--linger-s",
                   args->linger_s,
                   "the agents' wait for their last solutions after their last epoch")
+      ->capture_default_str();
+  sub->add_option("--layer-one",
+                  args->layer_one,
+                  "the server's layer one, as canyon run's --layer-one: auto, snapshot or fgo")
       ->capture_default_str();
   sub->final_callback([&registry, args] {
     args->strict = registry.input().strict;

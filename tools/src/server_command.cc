@@ -51,6 +51,7 @@ struct ServerCliArgs {
   double exit_when_idle_s = 0.0;
   int threads = 0;
   int max_agents = dds::QosOptions{}.max_agents;
+  std::string layer_one = "auto";
   bool quiet = false;
 };
 
@@ -99,6 +100,9 @@ std::string CheckUsage(const ServerCliArgs& a) {
            std::to_string(a.max_agents);
   }
   if (a.out_dir.empty()) return "--out: must name a folder";
+  if (!LayerOneChoiceFromString(a.layer_one)) {
+    return "--layer-one: expected auto, snapshot or fgo, got '" + a.layer_one + "'";
+  }
   return "";
 }
 
@@ -243,7 +247,12 @@ int RunServer(const ServerCliArgs& a) {
       a.scenario_path.empty() ? LoadModelCity(a, cmd, city) : LoadScenarioCity(a, cmd, city);
   if (rc != kExitOk) return rc;
 
-  const collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
+  collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
+  // As canyon run chooses it (collab_setup.h): with --scenario, auto is its moving receivers;
+  // with --model, every agent (an agent is a vehicle).
+  ApplyLayerOne(*LayerOneChoiceFromString(a.layer_one),
+                city.prepared ? &city.prepared->scenario.receivers : nullptr,
+                co);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
@@ -253,6 +262,8 @@ int RunServer(const ServerCliArgs& a) {
                                          const gnss::NavData& nav) {
     return solver->SolveEpoch(inputs, nav);
   };
+  // An agent that has left takes its factor graph with it (the worker's thread calls this).
+  server::ForgetFunction forget = [solver](const std::string& agent) { solver->Forget(agent); };
 
   server::LiveServerOptions o;
   o.participant.domain_id = a.domain;
@@ -275,18 +286,27 @@ int RunServer(const ServerCliArgs& a) {
     std::cerr << "error: " << a.out_dir << ": cannot create the folder: " << ec.message() << '\n';
     return kExitCantCreate;
   }
-  auto server = server::LiveServer::Create(o, std::move(file_nav), solve);
+  auto server = server::LiveServer::Create(o, std::move(file_nav), solve, forget);
   if (!server.ok()) {
     std::cerr << cmd << ": " << server.error << '\n';
     return server.error.rfind("cannot ", 0) == 0 ? kExitCantCreate : kExitSoftware;
   }
   if (!a.quiet) {
+    std::string layer_one = "the snapshot for every agent";
+    if (co.fgo_all_receivers) {
+      layer_one = "the factor graph for every agent";
+    } else if (!co.fgo_receivers.empty()) {
+      std::string ids;
+      for (const std::string& id : co.fgo_receivers) ids += (ids.empty() ? "" : ", ") + id;
+      layer_one = "the factor graph for " + ids + ", the snapshot for the others";
+    }
     std::fprintf(stderr,
-                 "%s: serving on domain %d (%s), map %s; logs in %s\n",
+                 "%s: serving on domain %d (%s), map %s; layer one %s; logs in %s\n",
                  cmd,
                  a.domain,
                  a.transport.c_str(),
                  MapText(city.map, 0, 0.0).c_str(),
+                 layer_one.c_str(),
                  a.out_dir.c_str());
   }
   const server::ServerSummary s = server.value->Run(g_stop);
@@ -356,8 +376,15 @@ void RegisterServer(CLI::App& app, CommandRegistry& registry) {
       ->capture_default_str();
   sub->add_option("--max-agents",
                   args->max_agents,
-                  "agents the DDS readers keep at once (raw epochs; solutions: 6 per agent), "
-                  "1.." + std::to_string(dds::kMaxAgentsLimit))
+                  "agents the DDS readers keep at once (raw epochs and solutions: one instance "
+                  "per agent), 1.." +
+                      std::to_string(dds::kMaxAgentsLimit))
+      ->capture_default_str();
+  sub->add_option("--layer-one",
+                  args->layer_one,
+                  "layer one: fgo (every agent's own factor graph, kept between its epochs), "
+                  "snapshot (each epoch on its own), auto (fgo for the scenario's receivers "
+                  "with a trajectory; for every agent with --model)")
       ->capture_default_str();
   sub->add_flag("-q,--quiet", args->quiet, "nothing on stderr but errors");
   sub->final_callback([&registry, args] {

@@ -118,6 +118,10 @@ class EpochAssembler {
   // Every open group, oldest first (Release::kFlush): the server is stopping.
   std::vector<AssembledEpoch> Flush();
 
+  // Whether an open group (or one released but not yet returned by Poll) holds a sample of
+  // the agent: the live server forgets a lost agent's state only once none does.
+  bool Holds(const std::string& agent_id) const;
+
   // The earliest deadline of the open groups; nullopt when none is open.
   std::optional<double> NextDeadline_s() const;
 

@@ -56,6 +56,14 @@ using SolveFunction = std::function<std::vector<collab::ReceiverEpochResult>(
 using AgentSolveFunction = std::function<collab::ReceiverEpochResult(
     const collab::ReceiverEpochInput& input, const gnss::NavData& nav)>;
 
+// Drops what the solver keeps for an agent that has left (collab::CollaborativeSolver::
+// Forget). Called on the worker thread, between the epochs it solves: after the last epoch that
+// held a sample of the agent from before it was lost, never while an epoch is being solved
+// with a SolveFunction. With an AgentSolveFunction the agent's own solves are done by then,
+// but other agents' may be running on the solve threads (and the agent's next one, if it came
+// back at once): it must be safe to call beside them. May throw: counted as a solver failure.
+using ForgetFunction = std::function<void(const std::string& agent_id)>;
+
 struct LiveServerOptions {
   dds::ParticipantOptions participant;      // domain id, transport (loopback by default)
   std::string server_id = "canyon-server";  // the key of its status; a valid id (validate.h)
@@ -100,14 +108,18 @@ class LiveServer {
   // The participant, readers and writers on options.participant's domain, and the two log
   // files in options.out_dir (created, truncated); or why not (invalid options, DDS, a file
   // that cannot be written: "cannot write DIR/server-log.csv: ...").
+  // `forget`, when given, is called for every agent lost (its writer's liveliness lapsed or it
+  // left) once its last epoch is solved, unless it came back before (events log: `forgot`).
   static dds::Result<std::unique_ptr<LiveServer>> Create(const LiveServerOptions& options,
                                                          gnss::NavData file_nav,
-                                                         SolveFunction solve);
+                                                         SolveFunction solve,
+                                                         ForgetFunction forget = {});
   // The same with a solver of one agent at a time (solved on solve_threads threads). A name
   // of its own: a lambda or nullptr would fit both function types.
   static dds::Result<std::unique_ptr<LiveServer>> CreatePerAgent(const LiveServerOptions& options,
-                                                         gnss::NavData file_nav,
-                                                         AgentSolveFunction solve_agent);
+                                                                 gnss::NavData file_nav,
+                                                                 AgentSolveFunction solve_agent,
+                                                                 ForgetFunction forget = {});
   ~LiveServer();
   LiveServer(const LiveServer&) = delete;
   LiveServer& operator=(const LiveServer&) = delete;
@@ -125,7 +137,8 @@ class LiveServer {
   static dds::Result<std::unique_ptr<LiveServer>> Make(const LiveServerOptions& options,
                                                        gnss::NavData file_nav,
                                                        SolveFunction solve,
-                                                       AgentSolveFunction solve_agent);
+                                                       AgentSolveFunction solve_agent,
+                                                       ForgetFunction forget);
   std::unique_ptr<State> state_;
 };
 
