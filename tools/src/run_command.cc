@@ -41,7 +41,8 @@ constexpr double kSameEpoch_s = 0.05;
 struct RunCliArgs {
   bool strict = false;  // --strict (AddInputOptions)
   std::string scenario_path;
-  std::string methods = "ls,wls-fde,sdm,sdm-ne-wls,cp-dd2cc,cp-3dma";
+  std::string methods;  // "": RunArgs::methods' default
+  std::string layer_one = "auto";
   RunArgs run;
 };
 
@@ -129,6 +130,10 @@ void Record(const collab::ReceiverEpochResult& r, ReceiverOutcome& out) {
   if (gnss::HasPosition(r.aided.solution.status)) {
     sol[Index(RunMethod::kSdmNeWls)].push_back(r.aided.solution);
   }
+  if (const gnss::SppSolution* fgo = r.fgo()) sol[Index(RunMethod::kFgo)].push_back(*fgo);
+  if (const gnss::SppSolution* sdm_fgo = r.sdm_fgo()) {
+    sol[Index(RunMethod::kSdmFgo)].push_back(*sdm_fgo);
+  }
   if (r.cp_dd2cc.status != collab::CollabStatus::kNoFix) {
     sol[Index(RunMethod::kCpDd2cc)].push_back(
         WithPosition(wls_fde, r.cp_dd2cc.pos_ecef, r.rx_time));
@@ -136,6 +141,15 @@ void Record(const collab::ReceiverEpochResult& r, ReceiverOutcome& out) {
   if (r.cp_3dma.status != collab::CollabStatus::kNoFix) {
     sol[Index(RunMethod::kCp3dma)].push_back(WithPosition(wls_fde, r.cp_3dma.pos_ecef, r.rx_time));
   }
+  EpochClass& c = out.epoch_classes.emplace_back();
+  c.time = r.rx_time;
+  c.layer_one = r.layer_one;
+  c.predicted_class = r.predicted_class;
+  c.predicted_error_m = r.predicted_error_m;
+  c.cp_3dma = r.cp_3dma.status;
+  if (gnss::HasPosition(r.ls.status)) c.ls_ecef = r.ls.rx_pos_ecef;
+  c.layer_one_ecef = r.layer_one_pos_ecef;
+  if (r.cp_3dma.status != collab::CollabStatus::kNoFix) c.cp_3dma_ecef = r.cp_3dma.pos_ecef;
   ++out.predicted_class_epochs[static_cast<std::size_t>(r.predicted_class)];
   if (std::isfinite(r.predicted_error_m)) out.predicted_errors_m.push_back(r.predicted_error_m);
   if (r.cp_3dma.status == collab::CollabStatus::kCorrected) ++out.corrected_epochs;
@@ -267,7 +281,8 @@ RunDescription Describe(const scenarios::PreparedScenario& p,
                         const std::string& name,
                         std::size_t groups,
                         std::size_t simulated,
-                        const std::string& map_text) {
+                        const std::string& map_text,
+                        const collab::CollabOptions& co) {
   RunDescription d;
   d.scenario_name = p.scenario.name;
   d.scenario_description = p.scenario.description;
@@ -288,6 +303,9 @@ RunDescription Describe(const scenarios::PreparedScenario& p,
   d.receivers = std::to_string(n) + " (" + std::to_string(simulated) + " simulated, " +
                 std::to_string(n - simulated) + " recorded)";
   d.map = map_text;
+  std::vector<std::string> ids;
+  for (const scenarios::ReceiverSpec& r : p.scenario.receivers) ids.push_back(r.id);
+  d.layer_one = LayerOneText(co, ids);
   d.has_sim_folder = simulated > 0;
   if (!p.mesh) {
     d.notes.push_back(
@@ -315,6 +333,11 @@ int WriteOutputs(const std::string& dir,
   WriteResultsCsv(results, summaries);
   results.close();
   if (!results) return WriteFailed(cmd, file("results.csv"));
+  std::ofstream epochs;
+  if (!OpenOutput(file("epochs.csv"), epochs)) return kExitCantCreate;
+  WriteEpochsCsv(epochs, summaries, map.thresholds);
+  epochs.close();
+  if (!epochs) return WriteFailed(cmd, file("epochs.csv"));
   const std::vector<std::string> info = {
       std::string("program   : canyon ") + CANYON_VERSION + " run",
       "scenario  : " + description.scenario_path};
@@ -382,9 +405,11 @@ void PrintSummary(const std::string& cmd,
                 rx.epochs,
                 helpers.c_str());
   }
-  std::printf("files in %s: results.csv, report.md, <receiver>-<method>.pos, figures%s\n",
-              dir.c_str(),
-              has_sim_folder ? ", sim/" : "");
+  std::printf(
+      "files in %s: results.csv, epochs.csv, report.md, <receiver>-<method>.pos, "
+      "figures%s\n",
+      dir.c_str(),
+      has_sim_folder ? ", sim/" : "");
   std::fflush(stdout);
 }
 
@@ -485,12 +510,28 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
   // 5. Every epoch of every receiver, all methods at once.
   // The options canyon server solves with too (collab_setup.h).
   collab::CollabOptions co = collab::CollabOptions::ForSystems(p.options.systems, a.threads);
+  ApplyLayerOne(a.layer_one, &p.scenario.receivers, co);
+  std::vector<RunMethod> methods = a.methods;
+  if (methods.empty()) {
+    const bool moving = std::any_of(p.scenario.receivers.begin(),
+                                    p.scenario.receivers.end(),
+                                    [](const scenarios::ReceiverSpec& r) { return !r.position; });
+    for (const RunMethod m : kAllRunMethods) {
+      if (!IsFactorGraphMethod(m) || moving) methods.push_back(m);
+    }
+  }
+  co.fgo_report_all = std::any_of(methods.begin(), methods.end(), IsFactorGraphMethod);
   if (a.static_mode) {
     for (const scenarios::ReceiverSpec& r : p.scenario.receivers) {
       if (r.position) co.static_receivers.insert(r.id);
     }
   }
   co.static_memory_s = a.static_memory_s;
+  for (ReceiverOutcome& out : outcomes) {
+    out.layer_one =
+        co.UsesFactorGraph(out.id) ? collab::LayerOne::kFactorGraph : collab::LayerOne::kSnapshot;
+    out.factor_graph = co.SolvesFactorGraph(out.id);
+  }
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
@@ -501,11 +542,10 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
   SolveAll(solver, groups, obs, p.nav, progress, outcomes);
 
   // 6. Statistics, files, the summary.
-  const std::vector<ReceiverSummary> summaries = Summarize(outcomes, a.methods, map->thresholds);
-  const RunDescription description = Describe(p, name, groups.size(), simulated, map_text);
-  if (const int rc =
-          WriteOutputs(
-              a.out_dir, p, outcomes, summaries, a.methods, *map, map_json, description, cmd);
+  const std::vector<ReceiverSummary> summaries = Summarize(outcomes, methods, map->thresholds);
+  const RunDescription description = Describe(p, name, groups.size(), simulated, map_text, co);
+  if (const int rc = WriteOutputs(
+          a.out_dir, p, outcomes, summaries, methods, *map, map_json, description, cmd);
       rc != kExitOk) {
     return rc;
   }
@@ -520,11 +560,18 @@ int RunRun(const RunCliArgs& cli) {
   a.strict = cli.strict;
   const char* cmd = "canyon run";
   std::string usage;
-  a.methods = ParseMethods(cli.methods, &usage);
+  if (!cli.methods.empty()) a.methods = ParseMethods(cli.methods, &usage);
   if (!usage.empty()) {
     std::cerr << cmd << ": " << usage << '\n';
     return kExitUsage;
   }
+  const auto layer_one = LayerOneChoiceFromString(cli.layer_one);
+  if (!layer_one) {
+    std::cerr << cmd << ": --layer-one: expected auto, snapshot or fgo, got '" << cli.layer_one
+              << "'\n";
+    return kExitUsage;
+  }
+  a.layer_one = *layer_one;
   if (a.threads < 0) {
     std::cerr << cmd << ": --threads: must be >= 0 (0 = all hardware threads)\n";
     return kExitUsage;
@@ -556,13 +603,22 @@ void RegisterRun(CLI::App& app, CommandRegistry& registry) {
   CLI::App* sub = app.add_subcommand(
       "run",
       "Run a scenario end to end: simulate (or read) its receivers, predict the error map, "
-      "position every epoch with ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc and cp-3dma, and write "
-      "results.csv, report.md, .pos files and figures");
+      "position every epoch with ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc and "
+      "cp-3dma, and write results.csv, epochs.csv, report.md, .pos files and figures");
   sub->add_option("scenario", args->scenario_path, "scenario file (YAML, docs/scenario.md)")
       ->required();
   sub->add_option("--out", args->run.out_dir, "folder for the outputs (created if needed)")
       ->required();
-  sub->add_option("--methods", args->methods, "methods reported, comma-separated: " + MethodList())
+  sub->add_option("--methods",
+                  args->methods,
+                  "methods reported, comma-separated: " + MethodList() +
+                      " (default: all but fgo and sdm-fgo, which are added when the scenario "
+                      "has a moving receiver)");
+  sub->add_option("--layer-one",
+                  args->layer_one,
+                  "layer one of the collaborative methods: fgo (every receiver's own factor "
+                  "graph), snapshot (each epoch on its own, the paper's), auto (fgo for the "
+                  "receivers with a trajectory)")
       ->capture_default_str();
   sub->add_option("--threads", args->run.threads, "threads, 0 = all hardware threads (same output)")
       ->capture_default_str();

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <iterator>
 #include <optional>
 
 #include "canyon/aiding/errormap_io.h"
@@ -18,6 +19,16 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The palette has seven colours: the eighth method's series (with fgo and sdm-fgo listed)
+// would take the first one's again, so it and any later get colours of their own; the first
+// seven keep the palette's, as before those methods existed.
+void ColourBeyondPalette(plot::Chart& chart, std::size_t methods) {
+  static constexpr plot::Colour kMore[] = {{120, 120, 120}, {170, 40, 40}, {90, 60, 150}};
+  for (std::size_t i = 7; i < methods && i < chart.series.size(); ++i) {
+    chart.series[i].colour = kMore[(i - 7) % std::size(kMore)];
+  }
+}
+
 plot::Chart ErrorsChart(const ReceiverSummary& s) {
   plot::ChartOptions options;
   options.title = s.outcome->id + ": horizontal error against the truth (predicted " +
@@ -28,7 +39,9 @@ plot::Chart ErrorsChart(const ReceiverSummary& s) {
     labels.push_back(std::string(ToString(m.method)));
     series.push_back(&m.errors);
   }
-  return HorizontalErrorTimeChart(std::move(options), labels, series);
+  plot::Chart chart = HorizontalErrorTimeChart(std::move(options), labels, series);
+  ColourBeyondPalette(chart, labels.size());
+  return chart;
 }
 
 plot::Chart ScatterChart(const ReceiverSummary& s) {
@@ -42,7 +55,9 @@ plot::Chart ScatterChart(const ReceiverSummary& s) {
     labels.emplace_back(ToString(m.method));
     series.push_back(&m.errors);
   }
-  return EastNorthScatterChart(std::move(options), radius_m, labels, series);
+  plot::Chart chart = EastNorthScatterChart(std::move(options), radius_m, labels, series);
+  ColourBeyondPalette(chart, labels.size());
+  return chart;
 }
 
 std::string WriteChart(const plot::Chart& chart, const std::string& path) {

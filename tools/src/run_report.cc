@@ -8,6 +8,8 @@
 #include <limits>
 #include <ostream>
 
+#include "canyon/gnss/frames.h"
+
 namespace canyon::tools {
 namespace {
 
@@ -96,6 +98,12 @@ std::string MethodMeaning(RunMethod m) {
       return "shadow matching around the wls-fde fix (the wls-fde fix in epochs without a match)";
     case RunMethod::kSdmNeWls:
       return "satellites the skymask at the SDM position predicts NLOS excluded, then wls-fde";
+    case RunMethod::kFgo:
+      return "factor graph of pseudoranges, Dopplers and motion over the receiver's last 30 s "
+             "(sliding window, robust losses)";
+    case RunMethod::kSdmFgo:
+      return "fgo with the tracked shadow-matching modes as position factors, checked against "
+             "fgo";
     case RunMethod::kCpDd2cc:
       return "every receiver the weighted mean of its own fix and the others' fixes plus their "
              "DD baselines (no 3D map)";
@@ -104,6 +112,50 @@ std::string MethodMeaning(RunMethod m) {
              "(the paper's method)";
   }
   return "";
+}
+
+// The horizontal error of a position against the truth at `time`; nullopt without either.
+std::optional<double> HorizontalError_m(const std::optional<Eigen::Vector3d>& pos_ecef,
+                                        const Truth& truth,
+                                        const gnss::GpsTime& time) {
+  if (!pos_ecef) return std::nullopt;
+  const std::optional<Eigen::Vector3d> t = truth.At(time);
+  if (!t) return std::nullopt;
+  const gnss::LocalEnuFrame frame(gnss::GeodeticFromEcef(*t));
+  return frame.EnuFromEcef(*pos_ecef).head<2>().norm();
+}
+
+// Nearest-rank p95 (the ceil(0.95 n)-th smallest), as HorizontalStats; NaN when empty.
+double P95(std::vector<double> v) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const std::size_t k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
+  return v[std::max<std::size_t>(k, 1) - 1];
+}
+
+// The confusions and the corrected epochs of one receiver (ReceiverSummary).
+void ClassesOf(const ReceiverOutcome& rx,
+               const aiding::ErrorClassThresholds& thresholds,
+               ReceiverSummary& s) {
+  std::vector<double> cp_m, own_m;
+  for (const EpochClass& e : rx.epoch_classes) {
+    const auto p = static_cast<std::size_t>(e.predicted_class);
+    if (const auto ls = HorizontalError_m(e.ls_ecef, rx.truth, e.time)) {
+      ++s.classes_vs_ls[p][static_cast<std::size_t>(thresholds.Classify(*ls))];
+    }
+    const auto own = HorizontalError_m(e.layer_one_ecef, rx.truth, e.time);
+    if (own) ++s.classes_vs_layer_one[p][static_cast<std::size_t>(thresholds.Classify(*own))];
+    if (e.cp_3dma != collab::CollabStatus::kCorrected) continue;
+    const auto cp = HorizontalError_m(e.cp_3dma_ecef, rx.truth, e.time);
+    if (!cp || !own) continue;
+    cp_m.push_back(*cp);
+    own_m.push_back(*own);
+  }
+  s.corrected_with_truth = cp_m.size();
+  s.cp_3dma_corrected_median_m = Median(cp_m);
+  s.cp_3dma_corrected_p95_m = P95(cp_m);
+  s.layer_one_corrected_median_m = Median(own_m);
+  s.layer_one_corrected_p95_m = P95(own_m);
 }
 
 }  // namespace
@@ -118,6 +170,10 @@ std::string_view ToString(RunMethod m) {
       return "sdm";
     case RunMethod::kSdmNeWls:
       return "sdm-ne-wls";
+    case RunMethod::kFgo:
+      return "fgo";
+    case RunMethod::kSdmFgo:
+      return "sdm-fgo";
     case RunMethod::kCpDd2cc:
       return "cp-dd2cc";
     case RunMethod::kCp3dma:
@@ -148,9 +204,20 @@ std::vector<ReceiverSummary> Summarize(const std::vector<ReceiverOutcome>& recei
       s.ls_mean_m = ls.mean_m;
       s.actual_class = thresholds.Classify(ls.mean_m);
     }
+    ClassesOf(rx, thresholds, s);
     out.push_back(std::move(s));
   }
   return out;
+}
+
+std::size_t Agreeing(const ReceiverSummary::Confusion& c) { return c[0][0] + c[1][1] + c[2][2]; }
+
+std::size_t Total(const ReceiverSummary::Confusion& c) {
+  std::size_t n = 0;
+  for (const auto& row : c) {
+    for (const std::size_t k : row) n += k;
+  }
+  return n;
 }
 
 std::vector<const ReceiverSummary*> WorstFirst(const std::vector<ReceiverSummary>& summaries) {
@@ -180,6 +247,43 @@ void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summ
   }
 }
 
+void WriteEpochsCsv(std::ostream& out,
+                    const std::vector<ReceiverSummary>& summaries,
+                    const aiding::ErrorClassThresholds& thresholds) {
+  out << "receiver,week,tow_s,layer_one,predicted_class,predicted_error_m,ls_class,"
+         "layer_one_class,cp_3dma_status";
+  if (!summaries.empty()) {
+    for (const MethodStats& m : summaries.front().methods)
+      out << ',' << ToString(m.method) << "_error_m";
+  }
+  out << '\n';
+  const auto class_of = [&](const std::optional<double>& e_m) -> std::string {
+    return e_m ? ClassName(thresholds.Classify(*e_m)) : "";
+  };
+  for (const ReceiverSummary& s : summaries) {
+    const ReceiverOutcome& rx = *s.outcome;
+    // Each method's errors by time (they are in time order, as the epochs).
+    std::vector<std::size_t> next(s.methods.size(), 0);
+    for (const EpochClass& e : rx.epoch_classes) {
+      char time[48];
+      std::snprintf(time, sizeof time, "%d,%.3f", e.time.Week(), e.time.Tow_s());
+      out << rx.id << ',' << time << ',' << collab::ToString(e.layer_one) << ','
+          << ClassName(e.predicted_class) << ',' << Fixed3(e.predicted_error_m) << ','
+          << class_of(HorizontalError_m(e.ls_ecef, rx.truth, e.time)) << ','
+          << class_of(HorizontalError_m(e.layer_one_ecef, rx.truth, e.time)) << ','
+          << collab::ToString(e.cp_3dma);
+      for (std::size_t k = 0; k < s.methods.size(); ++k) {
+        const std::vector<EpochError>& errors = s.methods[k].errors;
+        std::size_t& i = next[k];
+        while (i < errors.size() && errors[i].time < e.time) ++i;
+        out << ',';
+        if (i < errors.size() && errors[i].time == e.time) out << Fixed3(errors[i].error_h_m);
+      }
+      out << '\n';
+    }
+  }
+}
+
 void WriteReportMarkdown(std::ostream& out,
                          const RunDescription& run,
                          const std::vector<ReceiverSummary>& summaries,
@@ -192,6 +296,7 @@ void WriteReportMarkdown(std::ostream& out,
       << "- city: " << run.city << "\n"
       << "- receivers: " << run.receivers << "\n"
       << "- predicted error map: " << run.map << "\n";
+  if (!run.layer_one.empty()) out << "- layer one: " << run.layer_one << "\n";
   for (const std::string& n : run.notes) out << "- " << n << "\n";
   out << "\nMethods:\n\n";
   for (const RunMethod m : methods)
@@ -210,6 +315,31 @@ void WriteReportMarkdown(std::ostream& out,
         << ClassName(s.predicted_class) << " | " << Fixed(s.predicted_error_m, 1) << " | "
         << (s.ls_mean_m ? Fixed(*s.ls_mean_m, 1) : "-") << " | "
         << (s.actual_class ? ClassName(*s.actual_class) : "-") << " |\n";
+  }
+
+  out << "\n## Classes per epoch\n\n"
+         "The predicted class of every epoch against the class of that epoch's actual "
+         "horizontal error: of the LS fix (what the map predicts) and of layer one's position "
+         "(SDM for the snapshot, sdm-fgo for the factor graph). Counts predicted (rows) by "
+         "actual (columns), good / medium / bad.\n\n"
+         "| receiver | layer one | predicted | vs LS: good | medium | bad | vs layer one: good | "
+         "medium | bad |\n"
+         "|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+  for (const ReceiverSummary& s : summaries) {
+    for (std::size_t p = 0; p < 3; ++p) {
+      out << "| " << s.outcome->id << " | " << collab::ToString(s.outcome->layer_one) << " | "
+          << ClassName(static_cast<aiding::ErrorClass>(p));
+      for (std::size_t a = 0; a < 3; ++a) out << " | " << s.classes_vs_ls[p][a];
+      for (std::size_t a = 0; a < 3; ++a) out << " | " << s.classes_vs_layer_one[p][a];
+      out << " |\n";
+    }
+  }
+  out << "\n| receiver | agree with LS's class | agree with layer one's class |\n"
+         "|---|---:|---:|\n";
+  for (const ReceiverSummary& s : summaries) {
+    out << "| " << s.outcome->id << " | " << Agreeing(s.classes_vs_ls) << " / "
+        << Total(s.classes_vs_ls) << " | " << Agreeing(s.classes_vs_layer_one) << " / "
+        << Total(s.classes_vs_layer_one) << " |\n";
   }
 
   out << "\n## Horizontal error per method (the paper's Table 3)\n\n"
@@ -267,6 +397,22 @@ void WriteReportMarkdown(std::ostream& out,
     out << "\n";
   }
   if (!any) out << "No receiver was corrected: none was predicted bad in any epoch.\n";
+  bool corrected = false;
+  for (const ReceiverSummary& s : summaries) corrected = corrected || s.corrected_with_truth > 0;
+  if (corrected) {
+    out << "\nOver the epochs CP-3DMA corrected, its error and that of layer one's own position "
+           "(SDM or sdm-fgo) in the same epochs, metres:\n\n"
+           "| receiver | layer one | epochs | CP-3DMA median | p95 | layer one median | p95 |\n"
+           "|---|---|---:|---:|---:|---:|---:|\n";
+    for (const ReceiverSummary& s : summaries) {
+      if (s.corrected_with_truth == 0) continue;
+      out << "| " << s.outcome->id << " | " << collab::ToString(s.outcome->layer_one) << " | "
+          << s.corrected_with_truth << " | " << Fixed(s.cp_3dma_corrected_median_m, 2) << " | "
+          << Fixed(s.cp_3dma_corrected_p95_m, 2) << " | "
+          << Fixed(s.layer_one_corrected_median_m, 2) << " | "
+          << Fixed(s.layer_one_corrected_p95_m, 2) << " |\n";
+    }
+  }
 
   out << "\n## Figures\n\n"
          "The predicted error map with the receivers (white: their true positions):\n\n"
@@ -279,6 +425,8 @@ void WriteReportMarkdown(std::ostream& out,
   }
   out << "\n## Files\n\n"
          "- `results.csv`: one row per receiver and method (the table above, scenario order)\n"
+         "- `epochs.csv`: one row per receiver epoch: its layer one, predicted class, the "
+         "classes of its actual errors, CP-3DMA's status and every method's error\n"
          "- `<receiver>-<method>.pos`: the solutions, RTKLIB .pos\n"
          "- `errormap.csv`, `errormap.png`: the predicted error map as `canyon errormap` writes "
          "it; `errormap-receivers.png` with the receivers\n";
