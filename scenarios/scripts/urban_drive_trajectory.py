@@ -6,11 +6,19 @@ constant speed, one point per second, with the header t_s,lat_deg,lon_deg,height
 The city comes from `canyon model generate` (same preset, seed, size and origin as the
 scenario's city stanza); the streets are the bands crossing the whole area that no building
 footprint enters. The loop runs along two east-west and two north-south streets chosen so that
-its length is speed * duration; every point of the path (not only the samples) is checked to
-keep at least --margin-m from every building footprint.
+its length is speed * duration (or the streets given with --ew and --ns); every point of the
+path (not only the samples) is checked to keep at least --margin-m from every building
+footprint. Without options it writes CAR's trajectory; the other cars of urban-drive.yaml:
+
+  CAR2  --ew 3 4 --ns 0 8 --reverse --start-m 597 --out .../urban-drive-trajectory-car2.csv
+  CAR3  --ew 0 7 --ns 4 5 --out .../urban-drive-trajectory-car3.csv
+  CAR4  --ew 1 2 --ns 1 8 --reverse --start-m 300 --out .../urban-drive-trajectory-car4.csv
+
+--list prints the streets (their indices, south to north and west to east) and exits.
 
 Usage: scenarios/scripts/urban_drive_trajectory.py --canyon build/tools/canyon \
-           [--out scenarios/files/urban-drive-trajectory.csv]
+           [--out scenarios/files/urban-drive-trajectory.csv] [--ew I J --ns K L]
+           [--reverse] [--start-m S] [--list]
 """
 import argparse
 import math
@@ -103,7 +111,20 @@ def main():
     ap.add_argument("--duration-s", type=float, default=120.0)
     ap.add_argument("--height-m", type=float, default=1.8, help="antenna height above the ground")
     ap.add_argument("--margin-m", type=float, default=3.0)
+    ap.add_argument("--ew", type=int, nargs=2, metavar=("I", "J"),
+                    help="the east-west streets of the loop (indices, south to north)")
+    ap.add_argument("--ns", type=int, nargs=2, metavar=("K", "L"),
+                    help="the north-south streets of the loop (indices, west to east)")
+    ap.add_argument("--reverse", action="store_true",
+                    help="drive the loop clockwise (default: east along its southern street "
+                         "first, anticlockwise)")
+    ap.add_argument("--start-m", type=float, default=0.0,
+                    help="start this far along the loop, in the driving direction, from its "
+                         "south-west corner")
+    ap.add_argument("--list", action="store_true", help="print the streets and exit")
     args = ap.parse_args()
+    if (args.ew is None) != (args.ns is None):
+        sys.exit("--ew and --ns go together")
 
     with tempfile.TemporaryDirectory() as tmp:
         obj = os.path.join(tmp, "city.obj")
@@ -114,25 +135,40 @@ def main():
     ew = free_bands(boxes, 1)  # east-west streets: bands of north
     ns = free_bands(boxes, 0)  # north-south streets: bands of east
     centre = lambda band: 0.5 * (band[0] + band[1])
+    if args.list:
+        for name, bands, axis in (("east-west", ew, "north"), ("north-south", ns, "east")):
+            for k, b in enumerate(bands):
+                print(f"{name} {k}: {axis} {b[0]:.2f} .. {b[1]:.2f} m (centre {centre(b):.2f})")
+        return
     length = args.speed_mps * args.duration_s
-    # The loop whose perimeter is closest to the drive's length, around the origin if possible.
-    best = None
-    for i, s1 in enumerate(ew):
-        for s2 in ew[i + 1:]:
-            for j, w1 in enumerate(ns):
-                for w2 in ns[j + 1:]:
-                    n0, n1, e0, e1 = centre(s1), centre(s2), centre(w1), centre(w2)
-                    perimeter = 2.0 * ((n1 - n0) + (e1 - e0))
-                    score = abs(perimeter - length) + 0.1 * (abs(n0 + n1) + abs(e0 + e1))
-                    if perimeter <= length + 1e-9 and (best is None or score < best[0]):
-                        best = (score, n0, n1, e0, e1, perimeter)
-    if best is None:
-        sys.exit("no loop of streets short enough")
-    _, n0, n1, e0, e1, perimeter = best
+    if args.ew is not None:
+        (i, j), (k, l) = sorted(args.ew), sorted(args.ns)
+        if not (0 <= i < j < len(ew) and 0 <= k < l < len(ns)):
+            sys.exit(f"--ew needs two of 0..{len(ew) - 1}, --ns two of 0..{len(ns) - 1}")
+        n0, n1, e0, e1 = centre(ew[i]), centre(ew[j]), centre(ns[k]), centre(ns[l])
+        perimeter = 2.0 * ((n1 - n0) + (e1 - e0))
+    else:
+        # The loop whose perimeter is closest to the drive's length, around the origin if
+        # possible.
+        best = None
+        for i, s1 in enumerate(ew):
+            for s2 in ew[i + 1:]:
+                for j, w1 in enumerate(ns):
+                    for w2 in ns[j + 1:]:
+                        n0, n1, e0, e1 = centre(s1), centre(s2), centre(w1), centre(w2)
+                        perimeter = 2.0 * ((n1 - n0) + (e1 - e0))
+                        score = abs(perimeter - length) + 0.1 * (abs(n0 + n1) + abs(e0 + e1))
+                        if perimeter <= length + 1e-9 and (best is None or score < best[0]):
+                            best = (score, n0, n1, e0, e1, perimeter)
+        if best is None:
+            sys.exit("no loop of streets short enough")
+        _, n0, n1, e0, e1, perimeter = best
     corners = [(e0, n0), (e1, n0), (e1, n1), (e0, n1), (e0, n0)]
+    if args.reverse:
+        corners.reverse()
 
     def point_at(s):  # along the loop, wrapping around (a loop shorter than the drive repeats)
-        s %= perimeter
+        s = (s + args.start_m) % perimeter
         for (ea, na), (eb, nb) in zip(corners, corners[1:]):
             seg = math.hypot(eb - ea, nb - na)
             if s <= seg:
@@ -153,6 +189,9 @@ def main():
                   f"centre lines (north {n0:.2f} and {n1:.2f} m, east {e0:.2f} and {e1:.2f} m in\n"
                   f"# the ENU frame of the city origin {ORIGIN[0]}, {ORIGIN[1]}), {perimeter:.1f} m "
                   f"at {args.speed_mps} m/s, at least {worst:.1f} m from every building.\n")
+        if args.reverse or args.start_m:
+            out.write(f"# Driven {'clockwise' if args.reverse else 'anticlockwise'}, from "
+                      f"{args.start_m:g} m along the loop from its south-west corner.\n")
         out.write("t_s,lat_deg,lon_deg,height_m\n")
         for k in range(int(round(args.duration_s)) + 1):
             e, n = point_at(args.speed_mps * k)

@@ -56,7 +56,14 @@ TEST(UrbanDriveShadowMatching, CrossStreetMedianWithinThreeMetresAndBetterThanWl
   ASSERT_TRUE(prepared.ok()) << prepared.errors.front().ToString();
   const scenarios::PreparedScenario& p = prepared.value;
   ASSERT_NE(p.scene, nullptr);
-  const sim::SimulationResult result = sim::Simulate(p.receivers, p.nav, p.city(), p.options);
+  // The car CAR (the scenario's first; the others drive other loops): simulated alone, which
+  // gives it the observations it has beside them (the simulator's streams are keyed by id).
+  std::vector<sim::ReceiverSetup> car_only;
+  for (const sim::ReceiverSetup& r : p.receivers) {
+    if (r.id == "CAR") car_only.push_back(r);
+  }
+  ASSERT_EQ(car_only.size(), 1u);
+  const sim::SimulationResult result = sim::Simulate(car_only, p.nav, p.city(), p.options);
   ASSERT_EQ(result.receivers.size(), 1u);
   const sim::ReceiverRun& car = result.receivers[0];
 

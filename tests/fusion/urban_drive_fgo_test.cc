@@ -36,8 +36,15 @@ class UrbanDriveFgo : public ::testing::Test {
     auto prepared = scenarios::PrepareScenario(scenario.value, run);
     ASSERT_TRUE(prepared.ok()) << prepared.errors.front().ToString();
     prepared_ = new scenarios::PreparedScenario(std::move(prepared.value));
+    // The car CAR (the scenario's first; the others drive other loops): simulated alone, which
+    // gives it the observations it has beside them (the simulator's streams are keyed by id).
+    std::vector<sim::ReceiverSetup> car_only;
+    for (const sim::ReceiverSetup& r : prepared_->receivers) {
+      if (r.id == "CAR") car_only.push_back(r);
+    }
+    ASSERT_EQ(car_only.size(), 1u);
     const sim::SimulationResult result =
-        sim::Simulate(prepared_->receivers, prepared_->nav, prepared_->city(), prepared_->options);
+        sim::Simulate(car_only, prepared_->nav, prepared_->city(), prepared_->options);
     ASSERT_EQ(result.receivers.size(), 1u);
     car_ = new sim::ReceiverRun(result.receivers[0]);
   }
