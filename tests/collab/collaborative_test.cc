@@ -434,6 +434,150 @@ TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
   EXPECT_GT(bad, 15);
 }
 
+// The snapshot layer one of a receiver does not depend on whether any receiver has a factor
+// graph: with every receiver's graph solved for the report only (fgo_report_all), every result
+// but the graphs' is the same, bit for bit; with RX5's layer one the factor graph, RX1-RX4's
+// layer one is the same, and RX5's class is the map's at its sdm-fgo position (worst with its
+// fgo fix), CP-3DMA keeps or searches around that position.
+TEST(Collaborative, FactorGraphLayerOneLeavesTheSnapshotReceiversAsTheyAre) {
+  const FiveReceivers& f = Shared();
+  constexpr std::size_t kEpochs = 30;
+  CollaborativeSolver plain(*f.p.scene, f.map, Options(f));
+  CollabOptions report_options = Options(f);
+  report_options.fgo_report_all = true;
+  CollaborativeSolver report(*f.p.scene, f.map, report_options);
+  CollabOptions rx5_options = Options(f);
+  rx5_options.fgo_receivers = {"RX5"};
+  CollaborativeSolver rx5(*f.p.scene, f.map, rx5_options);
+  const auto same_class = [](const ReceiverEpochResult& a, const ReceiverEpochResult& b) {
+    return a.predicted_class == b.predicted_class &&
+           (a.predicted_error_m == b.predicted_error_m ||
+            (std::isnan(a.predicted_error_m) && std::isnan(b.predicted_error_m)));
+  };
+  int rx5_graph_epochs = 0, rx5_corrected = 0;
+  for (std::size_t k = 0; k < kEpochs; ++k) {
+    const std::vector<ReceiverEpochInput> in = Inputs(f, k);
+    const std::vector<ReceiverEpochResult> a = plain.SolveEpoch(in, f.p.nav);
+    const std::vector<ReceiverEpochResult> b = report.SolveEpoch(in, f.p.nav);
+    const std::vector<ReceiverEpochResult> c = rx5.SolveEpoch(in, f.p.nav);
+    ASSERT_EQ(a.size(), 5u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      SCOPED_TRACE(a[i].id + " epoch " + std::to_string(k));
+      // Everything the same with the graphs reported only.
+      EXPECT_EQ(b[i].ls.rx_pos_ecef, a[i].ls.rx_pos_ecef);
+      EXPECT_EQ(b[i].aided.initial.rx_pos_ecef, a[i].aided.initial.rx_pos_ecef);
+      EXPECT_EQ(b[i].aided.solution.rx_pos_ecef, a[i].aided.solution.rx_pos_ecef);
+      EXPECT_EQ(b[i].sdm_pos_ecef, a[i].sdm_pos_ecef);
+      EXPECT_TRUE(same_class(b[i], a[i]));
+      EXPECT_EQ(b[i].helper_fix.has_value(), a[i].helper_fix.has_value());
+      if (a[i].helper_fix && b[i].helper_fix) {
+        EXPECT_EQ(b[i].helper_fix->rx_pos_ecef, a[i].helper_fix->rx_pos_ecef);
+      }
+      EXPECT_EQ(b[i].cp_3dma.status, a[i].cp_3dma.status);
+      EXPECT_EQ(b[i].cp_3dma.pos_ecef, a[i].cp_3dma.pos_ecef);
+      EXPECT_EQ(b[i].cp_dd2cc.pos_ecef, a[i].cp_dd2cc.pos_ecef);
+      EXPECT_EQ(b[i].layer_one, LayerOne::kSnapshot);
+      EXPECT_EQ(b[i].layer_one_pos_ecef, a[i].sdm_pos_ecef);
+      EXPECT_FALSE(a[i].factor_graph.has_value());
+      ASSERT_TRUE(b[i].factor_graph.has_value());
+      EXPECT_NE(b[i].fgo(), nullptr);
+      EXPECT_NE(b[i].sdm_fgo(), nullptr);
+      if (a[i].id != "RX5") {
+        // RX1-RX4's own layer one with RX5 on its factor graph.
+        EXPECT_EQ(c[i].layer_one, LayerOne::kSnapshot);
+        EXPECT_EQ(c[i].sdm_pos_ecef, a[i].sdm_pos_ecef);
+        EXPECT_TRUE(same_class(c[i], a[i]));
+        EXPECT_EQ(c[i].helper_fix.has_value(), a[i].helper_fix.has_value());
+        EXPECT_FALSE(c[i].factor_graph.has_value());
+        continue;
+      }
+      // RX5: the graph's positions, the class read there.
+      ASSERT_NE(c[i].sdm_fgo(), nullptr);
+      EXPECT_EQ(c[i].sdm_pos_ecef, a[i].sdm_pos_ecef);  // the sdm method is still reported
+      EXPECT_EQ(c[i].layer_one, LayerOne::kFactorGraph);
+      ++rx5_graph_epochs;
+      ASSERT_TRUE(c[i].layer_one_pos_ecef.has_value());
+      EXPECT_EQ(*c[i].layer_one_pos_ecef, c[i].sdm_fgo()->rx_pos_ecef);
+      const auto at = [&](const Eigen::Vector3d& ecef) {
+        return f.map.Lookup(gnss::GeodeticFromEcef(ecef));
+      };
+      const auto at_sdm_fgo = at(c[i].sdm_fgo()->rx_pos_ecef);
+      const auto at_fgo = at(c[i].fgo()->rx_pos_ecef);
+      if (at_sdm_fgo && at_sdm_fgo->state == aiding::PointState::kFix && at_fgo &&
+          at_fgo->state == aiding::PointState::kFix) {
+        EXPECT_EQ(c[i].predicted_error_m, std::max(at_sdm_fgo->error_m, at_fgo->error_m));
+      } else {  // off the map (its 60 m around the receivers), inside or without a fix
+        EXPECT_EQ(c[i].predicted_class, aiding::ErrorClass::kBad);
+      }
+      if (c[i].cp_3dma.status == CollabStatus::kOwn) {
+        EXPECT_EQ(c[i].cp_3dma.pos_ecef, c[i].sdm_fgo()->rx_pos_ecef);
+      }
+      rx5_corrected += c[i].cp_3dma.status == CollabStatus::kCorrected;
+    }
+  }
+  EXPECT_EQ(rx5_graph_epochs, static_cast<int>(kEpochs));
+  EXPECT_GT(rx5_corrected, 0);  // RX5 is bad: corrected from RX1 and RX2
+}
+
+// A helper on its factor graph helps from its fgo fix, with the satellites the graph agrees
+// with.
+TEST(Collaborative, AFactorGraphHelperHelpsFromItsFgoFix) {
+  const FiveReceivers& f = Shared();
+  CollabOptions o = Options(f);
+  o.fgo_receivers = {"RX1", "RX2"};
+  CollaborativeSolver solver(*f.p.scene, f.map, o);
+  int from_fgo = 0;
+  for (std::size_t k = 0; k < 15; ++k) {
+    for (const ReceiverEpochResult& r : solver.SolveEpoch(Inputs(f, k), f.p.nav)) {
+      if (!o.UsesFactorGraph(r.id) || !r.helper_fix) continue;
+      ASSERT_NE(r.fgo(), nullptr);
+      if (r.helper_fix->rx_pos_ecef != r.fgo()->rx_pos_ecef) continue;  // the snapshot's
+      ++from_fgo;
+      for (const gnss::SatId& sat : r.helper_fix->used) {
+        EXPECT_NE(std::find(r.fgo()->used.begin(), r.fgo()->used.end(), sat), r.fgo()->used.end());
+      }
+      EXPECT_EQ(r.helper_fix->used.size() + static_cast<std::size_t>(r.helper_fix_exclusions),
+                r.fgo()->used.size());
+    }
+  }
+  EXPECT_GT(from_fgo, 15);  // RX1 and RX2 are good in most epochs, their fgo on the ground
+}
+
+// The per-receiver state: a factor graph made on first sight, dropped by Forget and when its
+// receiver has not been seen for longer than the window (30 s), made anew when it comes back;
+// a graph made anew is a fresh window (its first epoch is that of a new SdmFgoSolver).
+TEST(Collaborative, FactorGraphsAreKeptPerReceiverBoundedAndForgotten) {
+  const FiveReceivers& f = Shared();
+  CollabOptions o = Options(f);
+  o.fgo_receivers = {"RX1", "RX2"};
+  CollaborativeSolver solver(*f.p.scene, f.map, o);
+  using Ids = std::vector<std::string>;
+  EXPECT_EQ(solver.FactorGraphReceivers(), Ids{});
+  solver.SolveEpoch(Inputs(f, 0), f.p.nav);
+  EXPECT_EQ(solver.FactorGraphReceivers(), (Ids{"RX1", "RX2"}));
+  solver.Forget("RX2");
+  solver.Forget("RX9");  // never seen: nothing to drop
+  EXPECT_EQ(solver.FactorGraphReceivers(), Ids{"RX1"});
+  const std::vector<ReceiverEpochInput> in1 = Inputs(f, 1);
+  const std::vector<ReceiverEpochResult> out1 = solver.SolveEpoch(in1, f.p.nav);
+  EXPECT_EQ(solver.FactorGraphReceivers(), (Ids{"RX1", "RX2"}));
+  fusion::SdmFgoSolver fresh(*f.p.scene, o.sdm_fgo);
+  const fusion::SdmFgoEpoch first = fresh.AddEpoch(in1[1].rx_time, in1[1].measurements, f.p.nav);
+  ASSERT_EQ(out1[1].id, "RX2");
+  ASSERT_NE(out1[1].sdm_fgo(), nullptr);
+  EXPECT_EQ(out1[1].sdm_fgo()->rx_pos_ecef, first.result.solution.rx_pos_ecef);
+  // RX2 away from epoch 2 on: kept while its last epoch is within 30 s of the newest.
+  const gnss::GpsTime rx2_last = in1[1].rx_time;
+  for (std::size_t k = 2; k < 40; ++k) {
+    std::vector<ReceiverEpochInput> in = Inputs(f, k);
+    in.erase(in.begin() + 1);
+    solver.SolveEpoch(in, f.p.nav);
+    const bool kept = in[0].rx_time - rx2_last <= o.sdm_fgo.fgo.window_s;
+    EXPECT_EQ(solver.FactorGraphReceivers(), kept ? (Ids{"RX1", "RX2"}) : Ids{"RX1"})
+        << "epoch " << k;
+  }
+}
+
 TEST(Collaborative, OptionsNameTheInvalidMember) {
   CollabOptions o;
   EXPECT_EQ(o.Validate(), "");
@@ -445,6 +589,28 @@ TEST(Collaborative, OptionsNameTheInvalidMember) {
   o = CollabOptions();
   o.static_memory_s = 0.0;
   EXPECT_EQ(o.Validate(), "CollabOptions::static_memory_s = 0.000, must be > 0");
+  o = CollabOptions();
+  o.sdm_fgo.fgo.mode = fusion::FgoMode::kBatch;
+  EXPECT_EQ(o.Validate(),
+            "CollabOptions::sdm_fgo.fgo.mode = batch, must be window (an epoch is solved when "
+            "it comes)");
+  o = CollabOptions();
+  o.sdm_fgo.integrity.enabled = false;
+  EXPECT_EQ(o.Validate(),
+            "CollabOptions::sdm_fgo.integrity.enabled = false, must be true (the fgo window "
+            "beside sdm-fgo gives the fgo solution)");
+  o = CollabOptions();
+  o.fgo_helper_max_residual_sigma = 0.0;
+  EXPECT_EQ(o.Validate(), "CollabOptions::fgo_helper_max_residual_sigma = 0.000, must be > 0");
+  o = CollabOptions();
+  o.fgo_dd_match_radius_m = NAN;
+  EXPECT_EQ(o.Validate(), "CollabOptions::fgo_dd_match_radius_m = nan, must be in (0, 1000]");
+  o = CollabOptions();
+  o.sdm_fgo.fgo.window_s = 0.0;
+  fusion::FgoOptions fgo;
+  fgo.window_s = 0.0;
+  EXPECT_EQ(o.Validate(), fgo.Validate());  // the graph's own message
+  EXPECT_FALSE(o.Validate().empty());
 }
 
 }  // namespace

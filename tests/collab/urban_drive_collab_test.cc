@@ -5,7 +5,8 @@
 // fgo_all_receivers). Per car: the predicted class of every epoch against the class of that
 // epoch's actual LS error (what the map predicts) and of layer one's own position, and the
 // horizontal errors of every method. The tables printed are those of docs/collab.md ("Moving
-// receivers"), with a coarser map than `canyon run`'s so that the test stays within a minute.
+// receivers"), over the first 90 s with a coarser map than `canyon run`'s so that the test
+// stays within a minute (the full drive with canyon run's map: docs/collab.md).
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -29,6 +30,9 @@ namespace canyon::collab {
 namespace {
 
 const std::vector<std::string> kCars = {"CAR", "CAR2", "CAR3", "CAR4"};
+// The first 90 s of the drive (91 epochs): enough for every car to drive three sides of its
+// loop, short enough for a minute on two cores.
+constexpr double kSpan_s = 90.0;
 
 // The scenario, its four cars simulated and a map over their loops, made once.
 struct Drive {
@@ -46,6 +50,7 @@ const Drive& Shared() {
     EXPECT_TRUE(scenario.ok());
     scenarios::RunOptions run;
     run.threads = 2;
+    run.duration_s = kSpan_s;
     auto prepared = scenarios::PrepareScenario(scenario.value, run);
     EXPECT_TRUE(prepared.ok());
     d->p = std::move(prepared.value);
@@ -67,7 +72,7 @@ const Drive& Shared() {
     aiding::ErrorMapOptions o;
     o.origin = d->p.mesh->origin;
     o.grid = {lo.x() - 20.0, lo.y() - 20.0, hi.x() + 20.0, hi.y() + 20.0, 10.0};
-    o.start = d->p.options.start + 60.0;
+    o.start = d->p.options.start + 0.5 * kSpan_s;
     o.window_s = 0.0;
     o.systems = d->p.options.systems;
     o.receiver = d->p.receivers.front().model;

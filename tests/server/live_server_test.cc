@@ -1,7 +1,8 @@
 // The live server's loop (canyon::server::LiveServer) in this process, with a stand-in solver
 // that records what it is given: agents on participants of their own publish over the loopback
 // transport (Fast DDS's in-process shortcut off). An agent whose participant goes away is
-// reported lost and no longer waited for; epochs reach the solver in time order with their
+// reported lost, no longer waited for and forgotten (ForgetFunction) once its epochs are
+// solved; epochs reach the solver in time order with their
 // agents in id order; a solver that throws costs its epoch only; the options' checks; ids in
 // the logs. A few seconds.
 #include "canyon/server/live_server.h"
@@ -144,11 +145,17 @@ class LiveServerTest : public ::testing::Test {
   static void SetUpTestSuite() { dds::SetIntraprocessDelivery(false); }
 };
 
-TEST_F(LiveServerTest, ALostAgentIsLoggedAndNoLongerWaitedFor) {
+TEST_F(LiveServerTest, ALostAgentIsLoggedNoLongerWaitedForAndForgotten) {
   const fs::path out = TempDir("lost");
   SolveLog log;
+  // Who was forgotten, and how many epochs had been solved by then (the forget runs on the
+  // worker, between epochs).
+  std::vector<std::pair<std::string, std::size_t>> forgotten;
+  ForgetFunction forget = [&](const std::string& agent) {
+    forgotten.emplace_back(agent, log.calls());
+  };
   // A long wait: epochs must be released because they are complete, not at their deadline.
-  auto created = LiveServer::Create(Options(out, 2, 10.0), {}, log.Function());
+  auto created = LiveServer::Create(Options(out, 2, 10.0), {}, log.Function(), forget);
   ASSERT_TRUE(created.ok()) << created.error;
   RunningServer running(std::move(created.value));
 
@@ -191,6 +198,14 @@ TEST_F(LiveServerTest, ALostAgentIsLoggedAndNoLongerWaitedFor) {
   const std::string events = testing::ReadWholeFile(out / "server-events.log");
   EXPECT_NE(events.find(" lost AGENT-B alive=1"), std::string::npos) << events;
   EXPECT_EQ(events.find("release=deadline"), std::string::npos) << events;
+  // B forgotten once, after the three epochs that held its samples were solved, before A's
+  // next one; A, still there at the stop, never.
+  ASSERT_EQ(forgotten.size(), 1u);
+  EXPECT_EQ(forgotten[0].first, "AGENT-B");
+  EXPECT_GE(forgotten[0].second, 3u);
+  EXPECT_LE(forgotten[0].second, 4u);
+  EXPECT_NE(events.find(" forgot AGENT-B\n"), std::string::npos) << events;
+  EXPECT_LT(events.find(" lost AGENT-B"), events.find(" forgot AGENT-B"));
   std::printf("lost agent: the next epoch released %.3f s after its participant left\n",
               released_after_s);
   fs::remove_all(out);

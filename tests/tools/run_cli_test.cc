@@ -254,6 +254,53 @@ TEST_F(RunCli, StaticChangesOnlyTheCorrections) {
   EXPECT_GE(changed, 1);  // RX5's at least
 }
 
+// --layer-one fgo: every receiver on its factor graph; fgo and sdm-fgo are then reported
+// (results.csv, .pos, epochs.csv), and the rows of the methods that do not depend on the
+// classes (ls, wls-fde, sdm, sdm-ne-wls, cp-dd2cc) are the snapshot run's.
+TEST_F(RunCli, LayerOneFgoReportsTheFactorGraphAndKeepsTheSnapshotMethods) {
+  const fs::path dir = root_ / "fgo";
+  const auto r = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                   Quoted(dir.string()) + " --duration-s 20 --threads 2 " +
+                                   "--layer-one fgo --errormap " + Quoted((root_ / "a").string())));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::map<std::string, std::string> base, fgo;
+  for (const auto& [file, rows] :
+       {std::pair{root_ / "a" / "results.csv", &base}, std::pair{dir / "results.csv", &fgo}}) {
+    const std::vector<std::string> lines = Lines(ReadWholeFile(file));
+    for (std::size_t i = 1; i < lines.size(); ++i) {
+      const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
+      ASSERT_EQ(f.size(), 9u) << lines[i];
+      // Without the class column: the classes are layer one's.
+      (*rows)[f[0] + " " + f[1]] = lines[i].substr(0, lines[i].rfind(','));
+    }
+  }
+  EXPECT_EQ(fgo.size(), kReceivers.size() * 8);
+  for (const std::string& rx : kReceivers) {
+    for (const char* m : {"ls", "wls-fde", "sdm", "sdm-ne-wls", "cp-dd2cc"}) {
+      EXPECT_EQ(fgo[rx + " " + m], base[rx + " " + m]);
+    }
+    for (const char* m : {"fgo", "sdm-fgo"}) {
+      ASSERT_TRUE(fgo.count(rx + " " + m)) << rx << " " << m;
+      EXPECT_EQ(testing::SplitFields(fgo[rx + " " + m], ',')[2], "21") << fgo[rx + " " + m];
+      EXPECT_TRUE(fs::exists(dir / (rx + "-" + m + ".pos")));
+    }
+  }
+  // epochs.csv: one row per receiver epoch, every one on the factor graph.
+  const std::vector<std::string> epochs = Lines(ReadWholeFile(dir / "epochs.csv"));
+  ASSERT_EQ(epochs.size(), 1u + 21u * kReceivers.size());
+  EXPECT_EQ(epochs[0],
+            "receiver,week,tow_s,layer_one,predicted_class,predicted_error_m,ls_class,"
+            "layer_one_class,cp_3dma_status,ls_error_m,wls-fde_error_m,sdm_error_m,"
+            "sdm-ne-wls_error_m,fgo_error_m,sdm-fgo_error_m,cp-dd2cc_error_m,cp-3dma_error_m");
+  for (std::size_t i = 1; i < epochs.size(); ++i) {
+    EXPECT_EQ(testing::SplitFields(epochs[i], ',')[3], "fgo") << epochs[i];
+  }
+  const std::string report = ReadWholeFile(dir / "report.md");
+  EXPECT_NE(report.find("- layer one: the factor graph (fgo, sdm-fgo) for every receiver"),
+            std::string::npos);
+  EXPECT_NE(report.find("## Classes per epoch"), std::string::npos);
+}
+
 TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
   const fs::path root = testing::MakeTempDir("run-cli-map");
   // A coarse map of the receivers' area by `canyon errormap`, one epoch.
@@ -418,7 +465,12 @@ TEST(RunCliErrors, MissingInputsExit66AndBadOptions64) {
   EXPECT_EQ(method.exit_code, 64) << method.err;
   EXPECT_EQ(method.err,
             "canyon run: --methods: unknown method 'rtk' (expected a comma-separated list of ls, "
-            "wls-fde, sdm, sdm-ne-wls, cp-dd2cc, cp-3dma)\n");
+            "wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc, cp-3dma)\n");
+  const auto layer_one = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                           Quoted(dir.string()) + " --layer-one kalman"));
+  EXPECT_EQ(layer_one.exit_code, 64) << layer_one.err;
+  EXPECT_EQ(layer_one.err,
+            "canyon run: --layer-one: expected auto, snapshot or fgo, got 'kalman'\n");
   const auto no_out = RunCommand(Canyon("run " + Quoted(FiveReceivers())));
   EXPECT_EQ(no_out.exit_code, 64) << no_out.err;
   // Forwarded to canyon-city, whose help names every option.
@@ -428,8 +480,14 @@ TEST(RunCliErrors, MissingInputsExit66AndBadOptions64) {
                                         Quoted(dir.string()) + " --static-memory-s 0"));
   EXPECT_EQ(memory.exit_code, 64) << memory.err;
   EXPECT_NE(memory.err.find("--static-memory-s"), std::string::npos) << memory.err;
-  for (const char* option : {"--out", "--methods", "--threads", "--duration-s", "--errormap",
-                             "--static", "--static-memory-s"}) {
+  for (const char* option : {"--out",
+                             "--methods",
+                             "--threads",
+                             "--duration-s",
+                             "--errormap",
+                             "--static",
+                             "--static-memory-s",
+                             "--layer-one"}) {
     EXPECT_NE(help.out.find(option), std::string::npos) << option << "\n" << help.out;
   }
   EXPECT_NE(RunCommand(Canyon("--help")).out.find("run "), std::string::npos);

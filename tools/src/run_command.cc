@@ -513,11 +513,13 @@ int RunLoadedScenario(const scenarios::Scenario& scenario,
   ApplyLayerOne(a.layer_one, &p.scenario.receivers, co);
   std::vector<RunMethod> methods = a.methods;
   if (methods.empty()) {
-    const bool moving = std::any_of(p.scenario.receivers.begin(),
-                                    p.scenario.receivers.end(),
-                                    [](const scenarios::ReceiverSpec& r) { return !r.position; });
+    // fgo and sdm-fgo where some receiver moves or has the factor graph as its layer one.
+    const bool graphs =
+        std::any_of(p.scenario.receivers.begin(), p.scenario.receivers.end(), [&](const auto& r) {
+          return !r.position || co.UsesFactorGraph(r.id);
+        });
     for (const RunMethod m : kAllRunMethods) {
-      if (!IsFactorGraphMethod(m) || moving) methods.push_back(m);
+      if (!IsFactorGraphMethod(m) || graphs) methods.push_back(m);
     }
   }
   co.fgo_report_all = std::any_of(methods.begin(), methods.end(), IsFactorGraphMethod);
@@ -612,8 +614,8 @@ void RegisterRun(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--methods",
                   args->methods,
                   "methods reported, comma-separated: " + MethodList() +
-                      " (default: all but fgo and sdm-fgo, which are added when the scenario "
-                      "has a moving receiver)");
+                      " (default: all but fgo and sdm-fgo, which are added when a receiver "
+                      "moves or has the factor graph as its layer one)");
   sub->add_option("--layer-one",
                   args->layer_one,
                   "layer one of the collaborative methods: fgo (every receiver's own factor "

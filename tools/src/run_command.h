@@ -21,8 +21,9 @@ struct RunArgs {
   bool strict = false;        // --strict: the readers' warnings are errors
   std::string out_dir;
   // Empty: the snapshot methods (kSnapshotRunMethods), with fgo and sdm-fgo before cp-dd2cc
-  // when the scenario has a moving receiver (one with a trajectory). Listing fgo or sdm-fgo
-  // gives every receiver a factor graph (CollabOptions::fgo_report_all).
+  // when a receiver moves (has a trajectory) or has the factor graph as its layer one.
+  // Listing fgo or sdm-fgo gives every receiver a factor graph (CollabOptions::
+  // fgo_report_all).
   std::vector<RunMethod> methods;
   // Which receivers' layer one is the factor graph (collab_setup.h): auto, the moving ones.
   LayerOneChoice layer_one = LayerOneChoice::kAuto;
