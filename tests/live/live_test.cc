@@ -45,7 +45,10 @@ Comparison Compare(const std::vector<std::string>& receivers,
   for (const std::string& rx : receivers) {
     for (const std::string_view m : dds::kSolutionMethods) {
       const std::string file = rx + "-" + std::string(m) + ".pos";
-      offline[rx][std::string(m)] = PosByTime(offline_dir / file);
+      // canyon run writes the methods it lists (fgo and sdm-fgo only where a receiver moves or
+      // is on its factor graph); a method it did not list must then have no fix live either.
+      if (fs::exists(offline_dir / file))
+        offline[rx][std::string(m)] = PosByTime(offline_dir / file);
       online[rx][std::string(m)] = PosByTime(online_dir / "agents" / file);
       for (const auto& [t, p] : online[rx][std::string(m)]) solved[rx].insert(t);
       for (const auto& [t, p] : offline[rx][std::string(m)]) c.offline_epochs.insert(t);
