@@ -21,7 +21,11 @@
 // released, then published. The log lists an epoch's agents in id order either way.
 //
 // The library does not know the city: tools/ hands in the solver (SolveFunction), a lambda
-// around collab::CollaborativeSolver with the options `canyon run` uses.
+// around collab::CollaborativeSolver with the options `canyon run` uses, and what to do when an
+// agent has left (ForgetFunction: the solver's per-agent factor graph dropped).
+//
+// A solver may keep state per agent between its epochs (CollaborativeSolver's factor graphs);
+// the server keeps none itself beyond the assembler's bounded memory.
 #pragma once
 
 #include <atomic>
