@@ -5,7 +5,7 @@
 // fgo_all_receivers). Per car: the predicted class of every epoch against the class of that
 // epoch's actual LS error (what the map predicts) and of layer one's own position, and the
 // horizontal errors of every method. The tables printed are those of docs/collab.md ("Moving
-// receivers"), over the first 90 s with a coarser map than `canyon run`'s so that the test
+// receivers"), over the first 70 s with a coarser map than `canyon run`'s so that the test
 // stays within a minute (the full drive with canyon run's map: docs/collab.md).
 #include <algorithm>
 #include <array>
@@ -30,9 +30,9 @@ namespace canyon::collab {
 namespace {
 
 const std::vector<std::string> kCars = {"CAR", "CAR2", "CAR3", "CAR4"};
-// The first 90 s of the drive (91 epochs): enough for every car to drive three sides of its
-// loop, short enough for a minute on two cores.
-constexpr double kSpan_s = 90.0;
+// The first 70 s of the drive (71 epochs, 700 m of every car's loop: two of its sides and
+// a corner or two), so that the test stays well within a minute on two loaded cores.
+constexpr double kSpan_s = 70.0;
 
 // The scenario, its four cars simulated and a map over their loops, made once.
 struct Drive {
@@ -58,7 +58,7 @@ const Drive& Shared() {
     for (const sim::ReceiverRun& r : d->run.receivers) {
       for (const sim::ReceiverTruth& t : r.truth) d->truth_ecef[r.id].push_back(t.pos_ecef);
     }
-    // canyon run's map (tools/src/run_errormap.cc) made coarser: 10 m instead of 4 m, one epoch
+    // canyon run's map (tools/src/run_errormap.cc) made coarser: 12 m instead of 4 m, one epoch
     // in the middle of the drive instead of three, over the loops plus 20 m.
     const gnss::LocalEnuFrame frame(d->p.mesh->origin);
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;
@@ -71,7 +71,7 @@ const Drive& Shared() {
     }
     aiding::ErrorMapOptions o;
     o.origin = d->p.mesh->origin;
-    o.grid = {lo.x() - 20.0, lo.y() - 20.0, hi.x() + 20.0, hi.y() + 20.0, 10.0};
+    o.grid = {lo.x() - 20.0, lo.y() - 20.0, hi.x() + 20.0, hi.y() + 20.0, 12.0};
     o.start = d->p.options.start + 0.5 * kSpan_s;
     o.window_s = 0.0;
     o.systems = d->p.options.systems;
