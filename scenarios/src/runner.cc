@@ -220,6 +220,7 @@ sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec) {
   if (!spec.ray_combination.empty()) {
     m.correlator.combination = *sim::RayCombinationFromString(spec.ray_combination);
   }
+  if (!spec.dll_peak.empty()) m.correlator.follow_acquired_peak = spec.dll_peak == "acquired";
   return m;
 }
 

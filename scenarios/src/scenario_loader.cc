@@ -387,6 +387,7 @@ void ReadReceivers(Checker& c,
                 "tracking_threshold_dbhz",
                 "acquisition_threshold_dbhz",
                 "ray_combination",
+                "dll_peak",
                 "exclude_satellites"});
     ReceiverSpec rx;
     rx.line = Checker::LineOf(r);
@@ -472,6 +473,14 @@ void ReadReceivers(Checker& c,
         c.Error(r["ray_combination"],
                 path + ".ray_combination",
                 "expected coherent-all, coherent-shortest or power-sum, got '" + *comb + "'");
+      }
+    }
+    if (const auto peak = c.String(r, "dll_peak", path, false)) {
+      if (*peak == "acquired" || *peak == "first-ray") {
+        rx.dll_peak = *peak;
+      } else {
+        c.Error(r["dll_peak"], path + ".dll_peak",
+                "expected acquired or first-ray, got '" + *peak + "'");
       }
     }
     if (const YAML::Node ex = r["exclude_satellites"]) {

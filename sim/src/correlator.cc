@@ -4,6 +4,8 @@
 #include <array>
 #include <cassert>
 #include <cmath>
+#include <numeric>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -147,6 +149,11 @@ std::string CorrelatorOptions::Validate() const {
   } else if (!(search_margin_chips > 0.0 && std::isfinite(search_margin_chips))) {
     out << "CorrelatorOptions::search_margin_chips = " << search_margin_chips
         << ", must be finite and > 0";
+  } else if (!(prune_below_strongest_db > 0.0)) {
+    out << "CorrelatorOptions::prune_below_strongest_db = " << prune_below_strongest_db
+        << ", must be > 0 (inf keeps every ray)";
+  } else if (!(max_rays >= 1)) {
+    out << "CorrelatorOptions::max_rays = " << max_rays << ", must be >= 1";
   } else if (!(root_tolerance_chips > 0.0 && root_tolerance_chips < 0.01)) {
     out << "CorrelatorOptions::root_tolerance_chips = " << root_tolerance_chips
         << ", must be in (0, 0.01)";
@@ -320,81 +327,25 @@ double DllDiscriminatorValue(std::span<const std::complex<double>> phasors,
   return Discriminator(c, offset_chips, shape, options);
 }
 
-CombinedSignal CombineRays(std::span<const Ray> rays,
-                           const SignalSpec& signal,
-                           const CorrelatorOptions& options) {
-  assert(options.Validate().empty());
-  assert(signal.Validate().empty());
-  CombinedSignal out;
-  if (rays.empty()) return out;
+namespace {
 
-  // Rays sorted by delay (stable: equal delays keep their order), then the selection.
-  std::vector<Ray> used(rays.begin(), rays.end());
-  std::stable_sort(used.begin(), used.end(),
-                   [](const Ray& a, const Ray& b) { return a.delay_m < b.delay_m; });
-  if (options.combination == RayCombination::kCoherentShortest &&
-      used.size() > static_cast<std::size_t>(options.num_shortest)) {
-    used.resize(static_cast<std::size_t>(options.num_shortest));
-  }
-  out.num_rays_used = static_cast<int>(used.size());
-  for (const Ray& r : used) {
-    assert(r.delay_m >= 0.0);
-    if (r.kind == RayKind::kDirect) out.direct = true;
-  }
-
+// The prompt correlator, the C/N0 and the carrier at the tracking point x (chips) of the rays
+// c, whose first (smallest delay) is at first_m metres; phasor_power is the brief formula's
+// |sum c_i|^2 (coherent) or sum |c_i|^2 (power sum) over the same rays.
+void FinishAt(const Components& c,
+              double x,
+              double phasor_power,
+              double first_m,
+              const SignalSpec& signal,
+              const CorrelatorOptions& options,
+              CombinedSignal& out) {
   const double lambda = signal.wavelength_m();
-  Components c;
-  c.incoherent = options.combination == RayCombination::kPowerSum;
-  for (const Ray& r : used) {
-    // Carrier phasor at the receiver: exp(-j 2 pi delay / lambda) for the extra path.
-    c.phasors.push_back(r.amplitude * std::polar(1.0, -2.0 * kPi * std::fmod(r.delay_m, lambda) / lambda));
-    c.delays_chips.push_back(r.delay_m / signal.chip_length_m);
-  }
-
-  // C/N0 gain of the brief formula: |sum c_i| (coherent) or sum |a_i|^2 (power).
-  double phasor_power = 0.0;
-  if (c.incoherent) {
-    for (const cd& p : c.phasors) phasor_power += std::norm(p);
-  } else {
-    cd sum{0.0, 0.0};
-    for (const cd& p : c.phasors) sum += p;
-    phasor_power = std::norm(sum);
-  }
-  // The first ray with a non-zero amplitude is the reference of the search and the carrier.
-  std::size_t first = 0;
-  while (first < c.phasors.size() && std::norm(c.phasors[first]) == 0.0) ++first;
-  if (first == c.phasors.size()) return out;  // kNoSignal: nothing arrives
-  c.phasors.erase(c.phasors.begin(), c.phasors.begin() + static_cast<std::ptrdiff_t>(first));
-  c.delays_chips.erase(c.delays_chips.begin(),
-                       c.delays_chips.begin() + static_cast<std::ptrdiff_t>(first));
-  out.first_delay_m = used[first].delay_m;
-
-  // DLL: the stable root nearest the first ray, searched near it first, then over every ray.
-  const double tau_first = c.delays_chips.front();
-  const double tau_last = *std::max_element(c.delays_chips.begin(), c.delays_chips.end());
-  const double margin = options.search_margin_chips;
-  std::vector<double> roots =
-      StableRoots(c, tau_first - margin, tau_first + margin, signal.shape, options);
-  if (roots.empty() && tau_last > tau_first + margin) {
-    roots = StableRoots(c, tau_first - margin, tau_last + margin, signal.shape, options);
-  }
-  double x = tau_first;
-  if (roots.empty()) {
-    out.status = CorrelationStatus::kNoZeroCrossing;
-  } else {
-    out.status = CorrelationStatus::kTracked;
-    x = *std::min_element(roots.begin(), roots.end(), [&](double a, double b) {
-      return std::abs(a - tau_first) < std::abs(b - tau_first);
-    });
-  }
   out.code_error_m = x * signal.chip_length_m;
-
-  // Prompt correlator and carrier phase at the tracking point.
   cd prompt{0.0, 0.0};
   double prompt_power = 0.0;
   if (c.incoherent) {
     prompt_power = IncoherentPower(c, x, signal.shape);
-    prompt = c.phasors.front() * Autocorrelation(signal.shape, x - tau_first);
+    prompt = c.phasors.front() * Autocorrelation(signal.shape, x - c.delays_chips.front());
   } else {
     prompt = Correlate(c, x, signal.shape);
     prompt_power = std::norm(prompt);
@@ -405,11 +356,193 @@ CombinedSignal CombineRays(std::span<const Ray> rays,
     out.status = CorrelationStatus::kNoSignal;
   }
   // Carrier: -lambda/2pi arg(P), unwrapped about the first ray's own delay.
-  const double first_m = out.first_delay_m;
   const cd rotated = prompt * std::polar(1.0, 2.0 * kPi * std::fmod(first_m, lambda) / lambda);
   const double phase = std::norm(rotated) > 0.0 ? std::arg(rotated) : 0.0;
   out.carrier_error_m = first_m - lambda * phase / (2.0 * kPi);
+}
+
+double PhasorPower(const Components& c) {
+  if (c.incoherent) {
+    double sum = 0.0;
+    for (const cd& p : c.phasors) sum += std::norm(p);
+    return sum;
+  }
+  cd sum{0.0, 0.0};
+  for (const cd& p : c.phasors) sum += p;
+  return std::norm(sum);
+}
+
+// Carrier phasor at the receiver of a ray: its amplitude times exp(-j 2 pi delay / lambda).
+cd PhasorOf(const Ray& r, double lambda) {
+  return r.amplitude * std::polar(1.0, -2.0 * kPi * std::fmod(r.delay_m, lambda) / lambda);
+}
+
+// The stable root nearest `to`, or nullopt.
+std::optional<double> NearestRoot(const std::vector<double>& roots, double to) {
+  if (roots.empty()) return std::nullopt;
+  return *std::min_element(roots.begin(), roots.end(), [&](double a, double b) {
+    return std::abs(a - to) < std::abs(b - to);
+  });
+}
+
+// follow_acquired_peak = false: every ray used, the root nearest the first ray.
+CombinedSignal CombineAll(std::span<const Ray> rays,
+                          const std::vector<std::size_t>& used,
+                          const SignalSpec& signal,
+                          const CorrelatorOptions& options) {
+  CombinedSignal out;
+  out.num_rays_used = static_cast<int>(used.size());
+  double strongest = -1.0;
+  for (std::size_t i : used) {
+    if (rays[i].kind == RayKind::kDirect) out.direct = true;
+    if (std::abs(rays[i].amplitude) > strongest) {
+      strongest = std::abs(rays[i].amplitude);
+      out.strongest_ray = static_cast<int>(i);
+    }
+  }
+  const double lambda = signal.wavelength_m();
+  Components c;
+  c.incoherent = options.combination == RayCombination::kPowerSum;
+  for (std::size_t i : used) {
+    c.phasors.push_back(PhasorOf(rays[i], lambda));
+    c.delays_chips.push_back(rays[i].delay_m / signal.chip_length_m);
+  }
+  const double phasor_power = PhasorPower(c);
+  // The first ray with a non-zero amplitude is the reference of the search and the carrier.
+  std::size_t first = 0;
+  while (first < c.phasors.size() && std::norm(c.phasors[first]) == 0.0) ++first;
+  if (first == c.phasors.size()) return out;  // kNoSignal: nothing arrives
+  c.phasors.erase(c.phasors.begin(), c.phasors.begin() + static_cast<std::ptrdiff_t>(first));
+  c.delays_chips.erase(c.delays_chips.begin(),
+                       c.delays_chips.begin() + static_cast<std::ptrdiff_t>(first));
+  out.first_delay_m = rays[used[first]].delay_m;
+  out.last_delay_m = rays[used.back()].delay_m;
+  out.acquired_delay_m = out.first_delay_m;
+
+  // DLL: the stable root nearest the first ray, searched near it first, then over every ray.
+  const double tau_first = c.delays_chips.front();
+  const double tau_last = *std::max_element(c.delays_chips.begin(), c.delays_chips.end());
+  const double margin = options.search_margin_chips;
+  std::vector<double> roots =
+      StableRoots(c, tau_first - margin, tau_first + margin, signal.shape, options);
+  if (roots.empty() && tau_last > tau_first + margin) {
+    roots = StableRoots(c, tau_first - margin, tau_last + margin, signal.shape, options);
+  }
+  const std::optional<double> root = NearestRoot(roots, tau_first);
+  out.status = root ? CorrelationStatus::kTracked : CorrelationStatus::kNoZeroCrossing;
+  FinishAt(c, root.value_or(tau_first), phasor_power, out.first_delay_m, signal, options, out);
   return out;
+}
+
+// follow_acquired_peak: prune, acquire, follow the rays within reach (correlator.h).
+CombinedSignal CombineAcquired(std::span<const Ray> rays,
+                               std::vector<std::size_t> used,
+                               const SignalSpec& signal,
+                               const CorrelatorOptions& options) {
+  CombinedSignal out;
+  const double chip_m = signal.chip_length_m;
+  const double reach = options.ReachChips(signal.shape);
+  out.reach_m = reach * chip_m;
+  // Pruning: by amplitude relative to the strongest, then by count (the strongest kept).
+  double max_amplitude = 0.0;
+  for (std::size_t i : used) max_amplitude = std::max(max_amplitude, std::abs(rays[i].amplitude));
+  if (!(max_amplitude > 0.0)) return out;  // kNoSignal: nothing arrives
+  const double min_amplitude =
+      max_amplitude * std::pow(10.0, -options.prune_below_strongest_db / 20.0);
+  std::vector<std::size_t> kept;
+  for (std::size_t i : used) {
+    const double a = std::abs(rays[i].amplitude);
+    if (a > 0.0 && a >= min_amplitude) kept.push_back(i);
+  }
+  if (kept.size() > static_cast<std::size_t>(options.max_rays)) {
+    std::stable_sort(kept.begin(), kept.end(), [&](std::size_t a, std::size_t b) {
+      return std::abs(rays[a].amplitude) > std::abs(rays[b].amplitude);
+    });
+    kept.resize(static_cast<std::size_t>(options.max_rays));
+    std::stable_sort(kept.begin(), kept.end(), [&](std::size_t a, std::size_t b) {
+      return rays[a].delay_m < rays[b].delay_m;
+    });
+  }
+  out.num_rays_pruned = static_cast<int>(used.size() - kept.size());
+
+  const double lambda = signal.wavelength_m();
+  Components all;
+  all.incoherent = options.combination == RayCombination::kPowerSum;
+  for (std::size_t i : kept) {
+    all.phasors.push_back(PhasorOf(rays[i], lambda));
+    all.delays_chips.push_back(rays[i].delay_m / chip_m);
+  }
+  // Acquisition: the delay of largest composite correlation power among the rays' own delays
+  // (the peaks of a sum of triangles lie at or between them; a search cell of the acquisition
+  // is half a chip wide, and the DLL pulls in from there), the earliest on a tie.
+  const auto power_at = [&](double x) {
+    return all.incoherent ? IncoherentPower(all, x, signal.shape)
+                          : std::norm(Correlate(all, x, signal.shape));
+  };
+  double x_acq = all.delays_chips.front();
+  double best_power = -1.0;
+  for (double tau : all.delays_chips) {
+    const double p = power_at(tau);
+    if (p > best_power * (1.0 + 1e-9)) {  // equal powers (to rounding): the earlier
+      best_power = p;
+      x_acq = tau;
+    }
+  }
+  out.acquired_delay_m = x_acq * chip_m;
+
+  // The rays within reach of the acquired peak.
+  Components c;
+  c.incoherent = all.incoherent;
+  std::vector<std::size_t> followed;
+  for (std::size_t k = 0; k < kept.size(); ++k) {
+    if (std::abs(all.delays_chips[k] - x_acq) < reach) {
+      followed.push_back(kept[k]);
+      c.phasors.push_back(all.phasors[k]);
+      c.delays_chips.push_back(all.delays_chips[k]);
+    }
+  }
+  out.num_rays_out_of_reach = static_cast<int>(kept.size() - followed.size());
+  out.num_rays_used = static_cast<int>(followed.size());
+  double strongest = -1.0;
+  for (std::size_t i : followed) {
+    if (rays[i].kind == RayKind::kDirect) out.direct = true;
+    if (std::abs(rays[i].amplitude) > strongest) {
+      strongest = std::abs(rays[i].amplitude);
+      out.strongest_ray = static_cast<int>(i);
+    }
+  }
+  out.first_delay_m = rays[followed.front()].delay_m;
+  out.last_delay_m = rays[followed.back()].delay_m;
+
+  const std::vector<double> roots =
+      StableRoots(c, x_acq - reach, x_acq + reach, signal.shape, options);
+  const std::optional<double> root = NearestRoot(roots, x_acq);
+  out.status = root ? CorrelationStatus::kTracked : CorrelationStatus::kNoZeroCrossing;
+  FinishAt(c, root.value_or(x_acq), PhasorPower(c), out.first_delay_m, signal, options, out);
+  return out;
+}
+
+}  // namespace
+
+CombinedSignal CombineRays(std::span<const Ray> rays,
+                           const SignalSpec& signal,
+                           const CorrelatorOptions& options) {
+  assert(options.Validate().empty());
+  assert(signal.Validate().empty());
+  if (rays.empty()) return {};
+  // Rays by delay (stable: equal delays keep their order), then the combination's selection.
+  std::vector<std::size_t> used(rays.size());
+  std::iota(used.begin(), used.end(), std::size_t{0});
+  std::stable_sort(used.begin(), used.end(), [&](std::size_t a, std::size_t b) {
+    return rays[a].delay_m < rays[b].delay_m;
+  });
+  if (options.combination == RayCombination::kCoherentShortest &&
+      used.size() > static_cast<std::size_t>(options.num_shortest)) {
+    used.resize(static_cast<std::size_t>(options.num_shortest));
+  }
+  for ([[maybe_unused]] std::size_t i : used) assert(rays[i].delay_m >= 0.0);
+  return options.follow_acquired_peak ? CombineAcquired(rays, std::move(used), signal, options)
+                                      : CombineAll(rays, used, signal, options);
 }
 
 }  // namespace canyon::sim

@@ -333,6 +333,7 @@ bool SimulateGeometry(const Context& ctx,
   if (ctx.city.scene == nullptr) {
     rays.push_back(DirectRay());
     out.signal_class = SignalClass::kLos;
+    out.combined = CombineRays(rays, info.signal, rx.model.correlator);
   } else {
     const Eigen::Vector3d rx_enu = ctx.mesh_frame->EnuFromEcef(state.pos_ecef);
     TracedRays traced;
@@ -350,17 +351,18 @@ bool SimulateGeometry(const Context& ctx,
     } else {
       used = UsedRays(traced.rays, rx.model.correlator);
     }
-    // The strongest ray used names the class, the path point and the direction of arrival.
+    for (std::size_t i : used) rays.push_back(traced.rays[i]);
+    if (!rays.empty()) out.combined = CombineRays(rays, info.signal, rx.model.correlator);
+    // The strongest ray the correlators follow names the class, the path point and the
+    // direction of arrival.
     std::optional<std::size_t> strongest;
-    for (std::size_t i : used) {
-      if (!strongest || std::abs(traced.rays[i].amplitude) > std::abs(traced.rays[*strongest].amplitude)) {
-        strongest = i;
-      }
+    if (out.combined.strongest_ray >= 0) {
+      strongest = used[static_cast<std::size_t>(out.combined.strongest_ray)];
     }
     if (!strongest) {
       out.signal_class = SignalClass::kBlocked;
-    } else if (traced.los) {
-      out.signal_class = used.size() > 1 ? SignalClass::kMultipath : SignalClass::kLos;
+    } else if (out.combined.direct) {
+      out.signal_class = out.combined.num_rays_used > 1 ? SignalClass::kMultipath : SignalClass::kLos;
     } else {
       const Eigen::Matrix3d ecef_from_mesh = ctx.mesh_frame->enu_from_ecef().transpose();
       if (const raytrace::ReflectionPath* p = traced.reflection_of[*strongest]) {
@@ -375,17 +377,13 @@ bool SimulateGeometry(const Context& ctx,
         arrival_ecef = ecef_from_mesh * gnss::EnuUnitFromAzEl(d->arrival_azel);
       }
     }
-    for (std::size_t i : used) rays.push_back(traced.rays[i]);
   }
   // Range rate of the received signal: the satellite's motion along the line of sight (a
   // plane wave: the same for every ray) and the receiver's along the direction it arrives from.
   out.range_rate_mps = los_ecef.dot(e->sat_vel_ecef) - arrival_ecef.dot(state.vel_ecef);
-  if (!rays.empty()) {
-    out.combined = CombineRays(rays, info.signal, rx.model.correlator);
-    if (std::isfinite(out.combined.cn0_gain_db)) {
-      out.cn0_dbhz = rx.model.OpenSkyCn0_dbhz(info.sat.constellation, azel.elevation_rad) +
-                     out.combined.cn0_gain_db;
-    }
+  if (!rays.empty() && std::isfinite(out.combined.cn0_gain_db)) {
+    out.cn0_dbhz = rx.model.OpenSkyCn0_dbhz(info.sat.constellation, azel.elevation_rad) +
+                   out.combined.cn0_gain_db;
   }
   return true;
 }

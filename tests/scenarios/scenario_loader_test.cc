@@ -93,6 +93,25 @@ models: {noise: maybe}
   EXPECT_EQ(got, expected);
 }
 
+// The peak the DLL follows (issue 16): given per receiver, applied to the model, and a bad
+// value located.
+TEST(ScenarioLoader, DllPeakPerReceiver) {
+  std::string text = kGood;
+  const std::string rx1 = "model: ublox-m8t,";
+  text.replace(text.find(rx1), rx1.size(), "model: ublox-m8t, dll_peak: acquired,");
+  auto s = ParseScenario(text, "five.yaml", "");
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_EQ(s.value.receivers[0].dll_peak, "acquired");
+  EXPECT_TRUE(ReceiverModelOf(s.value.receivers[0]).correlator.follow_acquired_peak);
+  EXPECT_EQ(s.value.receivers[1].dll_peak, "");
+  EXPECT_FALSE(ReceiverModelOf(s.value.receivers[1]).correlator.follow_acquired_peak);
+  text.replace(text.find("dll_peak: acquired"), 18, "dll_peak: strongest");
+  s = ParseScenario(text, "five.yaml", "");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(),
+            "five.yaml:12: receivers[0].dll_peak: expected acquired or first-ray, got 'strongest'");
+}
+
 TEST(ScenarioLoader, GeneratedCityOpenAreas) {
   std::string text = kGood;
   const std::string city = "generate: {preset: hongkong, seed: 7, size_m: 600}";

@@ -235,13 +235,151 @@ TEST(CorrelatorTest, CombinationModesAndCn0) {
   EXPECT_NEAR(c.code_error_m / s.chip_length_m, 0.1 * 0.25 / 1.25, 1e-9);
   EXPECT_EQ(c.carrier_error_m, 0.0);  // the first ray alone
 
-  // A reflection two chips late no longer correlates: the prompt-based C/N0 ignores it, the
-  // phasor sum does not.
+  // A reflection two chips late no longer correlates: the correlators following the acquired
+  // (direct) peak do not see it, nor does the prompt-based C/N0; the brief formula's phasor
+  // sum over every ray (the model before issue 16) lets it fade the signal.
   const std::vector<Ray> far = {Ray{}, Reflection(s, 0.5, kPi, 2.0)};
   o = CorrelatorOptions{};
+  o.follow_acquired_peak = true;
+  c = CombineRays(far, s, o);
+  EXPECT_NEAR(c.cn0_gain_db, 0.0, 1e-12);
+  EXPECT_EQ(c.num_rays_used, 1);
+  EXPECT_EQ(c.num_rays_out_of_reach, 1);
+  o.follow_acquired_peak = false;
   EXPECT_NEAR(CombineRays(far, s, o).cn0_gain_db, 20.0 * std::log10(0.5), 1e-9);
   o.cn0_from_prompt = true;
   EXPECT_NEAR(CombineRays(far, s, o).cn0_gain_db, 0.0, 1e-12);
+}
+
+// Issue 16: the DLL follows the peak it acquired (correlator.h, follow_acquired_peak).
+TEST(CorrelatorTest, AWeakEarlyRayDoesNotHoldTheLoopOffTheStrongPeak) {
+  // NLOS: a weak diffraction 0.1 chip late and a strong reflection 3 chips late. Acquisition
+  // finds the reflection's peak (power 0.36 against 0.04); the diffraction is 2.9 chips away,
+  // beyond the reach of 1.5 chips: the single ray's closed form, error = its delay, C/N0 gain
+  // 20 log10 0.6.
+  const SignalSpec s = GpsL1CaSignal();
+  const std::vector<Ray> rays = {Ray{RayKind::kDiffraction, 0.1 * s.chip_length_m, {0.2, 0.0}},
+                                 Reflection(s, 0.6, 0.4, 3.0)};
+  for (const RayCombination combination :
+       {RayCombination::kCoherentAll, RayCombination::kPowerSum}) {
+    CorrelatorOptions o = Options(DllDiscriminator::kNonCoherentPower, 1.0);
+    o.follow_acquired_peak = true;
+    o.combination = combination;
+    CombinedSignal c = CombineRays(rays, s, o);
+    EXPECT_EQ(c.status, CorrelationStatus::kTracked);
+    EXPECT_NEAR(c.code_error_m, 3.0 * s.chip_length_m, 1e-6);
+    EXPECT_NEAR(c.acquired_delay_m, 3.0 * s.chip_length_m, 1e-9);
+    EXPECT_NEAR(c.cn0_gain_db, 20.0 * std::log10(0.6), 1e-9);
+    EXPECT_EQ(c.num_rays_used, 1);
+    EXPECT_EQ(c.num_rays_out_of_reach, 1);
+    EXPECT_EQ(c.strongest_ray, 1);
+    EXPECT_NEAR(c.reach_m, 1.5 * s.chip_length_m, 1e-9);
+    // The model before: the root nearest the first ray, on the weak diffraction.
+    o.follow_acquired_peak = false;
+    c = CombineRays(rays, s, o);
+    EXPECT_NEAR(c.code_error_m, 0.1 * s.chip_length_m, 1e-6);
+  }
+}
+
+TEST(CorrelatorTest, AChainOfRaysIsFollowedOnlyWithinReachOfTheAcquiredPeak) {
+  // Six NLOS rays 1.2 chips apart from 0.05 chip, amplitude 0.3 but the third (2.45 chips)
+  // 0.4: acquisition takes the third (the rays' triangles do not overlap at their delays); the
+  // rays within the reach of 1.5 chips are its two neighbours, of equal amplitude and 1.2 chips
+  // either side, so the early-late power is symmetric about it and stable there (d = 1: each
+  // neighbour reaches the nearer correlator at 0.7 chip, slope 2 x 0.3 against the own ray's
+  // 2 x 0.5): the loop sits on 2.45 chips exactly, with the power of three rays. The model before
+  // took the root nearest the first ray, 2.4 chips before the strongest peak.
+  for (const SignalSpec& s : {GpsL1CaSignal(), GlonassG1Signal(1), BeidouB1ISignal()}) {
+    std::vector<Ray> rays;
+    for (int i = 0; i < 6; ++i) {
+      rays.push_back(Ray{RayKind::kDiffraction, (0.05 + 1.2 * i) * s.chip_length_m,
+                         {i == 2 ? 0.4 : 0.3, 0.0}});
+    }
+    CorrelatorOptions o = Options(DllDiscriminator::kNonCoherentPower, 1.0);
+    o.follow_acquired_peak = true;
+    o.combination = RayCombination::kPowerSum;
+    CombinedSignal c = CombineRays(rays, s, o);
+    EXPECT_EQ(c.status, CorrelationStatus::kTracked);
+    EXPECT_NEAR(c.code_error_m / s.chip_length_m, 2.45, 1e-8);
+    EXPECT_EQ(c.num_rays_used, 3);
+    EXPECT_EQ(c.num_rays_out_of_reach, 3);
+    EXPECT_EQ(c.strongest_ray, 2);
+    EXPECT_NEAR(c.first_delay_m / s.chip_length_m, 1.25, 1e-12);
+    EXPECT_NEAR(c.last_delay_m / s.chip_length_m, 3.65, 1e-12);
+    EXPECT_NEAR(c.cn0_gain_db, 10.0 * std::log10(0.09 + 0.16 + 0.09), 1e-9);
+    o.follow_acquired_peak = false;
+    c = CombineRays(rays, s, o);
+    EXPECT_LT(c.code_error_m / s.chip_length_m, 0.5);
+    EXPECT_NEAR(c.cn0_gain_db, 10.0 * std::log10(5 * 0.09 + 0.16), 1e-9);
+  }
+}
+
+TEST(CorrelatorTest, RaysArePrunedByAmplitudeAndCount) {
+  const SignalSpec s = GpsL1CaSignal();
+  CorrelatorOptions o = Options(DllDiscriminator::kNonCoherentPower, 1.0);
+  o.follow_acquired_peak = true;
+  o.combination = RayCombination::kPowerSum;
+  // A ray 21 dB below the direct one is dropped: no error, the direct ray's C/N0.
+  const double weak = std::pow(10.0, -21.0 / 20.0);
+  CombinedSignal c = CombineRays(std::vector<Ray>{Ray{}, Reflection(s, weak, 0.0, 0.3)}, s, o);
+  EXPECT_EQ(c.num_rays_pruned, 1);
+  EXPECT_EQ(c.code_error_m, 0.0);
+  EXPECT_EQ(c.cn0_gain_db, 0.0);
+  // At 19 dB it stays: the power-sum closed form x = delta a^2 / (1 + a^2).
+  const double kept = std::pow(10.0, -19.0 / 20.0);
+  c = CombineRays(std::vector<Ray>{Ray{}, Reflection(s, kept, 0.0, 0.3)}, s, o);
+  EXPECT_EQ(c.num_rays_pruned, 0);
+  EXPECT_NEAR(c.code_error_m / s.chip_length_m, 0.3 * kept * kept / (1.0 + kept * kept), 1e-9);
+  // Count: of ten rays, the eight strongest; the two weakest are the ones dropped, whatever
+  // their delays.
+  std::vector<Ray> rays = {Ray{}};
+  for (int i = 1; i < 10; ++i) rays.push_back(Reflection(s, 0.2 + 0.05 * ((i * 7) % 9), 0.0, 0.1 * i));
+  o.max_rays = 8;
+  c = CombineRays(rays, s, o);
+  EXPECT_EQ(c.num_rays_pruned, 2);
+  std::vector<Ray> strongest = rays;
+  std::sort(strongest.begin() + 1, strongest.end(),
+            [](const Ray& a, const Ray& b) { return std::abs(a.amplitude) > std::abs(b.amplitude); });
+  strongest.resize(8);
+  o.max_rays = 10;
+  EXPECT_NEAR(c.code_error_m, CombineRays(strongest, s, o).code_error_m, 1e-9);
+  EXPECT_NEAR(c.cn0_gain_db, CombineRays(strongest, s, o).cn0_gain_db, 1e-12);
+}
+
+TEST(CorrelatorTest, TrackedErrorStaysWithinTheReachOfTheRaysFollowed) {
+  // The invariant of issue 16 on random ray sets (NLOS and LOS, 1-14 rays over up to 8 chips,
+  // every combination, discriminator and shape): a tracked code error lies within the reach of
+  // the acquired peak, and so between the first ray followed minus the reach and the last plus
+  // it; the C/N0 gain is that of the rays followed alone.
+  std::mt19937 rng(16);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int tracked = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    const SignalSpec s = trial % 3 == 0 ? GalileoE1Signal()
+                                        : (trial % 3 == 1 ? GlonassG1Signal(-3) : GpsL1CaSignal());
+    std::vector<Ray> rays;
+    if (trial % 4 == 0) rays.push_back(Ray{});
+    const int n = 1 + static_cast<int>(u(rng) * 14);
+    for (int i = 0; i < n; ++i) {
+      rays.push_back(Reflection(s, 0.05 + 0.9 * u(rng), 2.0 * kPi * u(rng), 8.0 * u(rng)));
+    }
+    CorrelatorOptions o = Options(static_cast<DllDiscriminator>(trial % 3), 0.1 + 0.9 * u(rng));
+    o.combination = static_cast<RayCombination>((trial / 3) % 3);
+    o.follow_acquired_peak = true;
+    const CombinedSignal c = CombineRays(rays, s, o);
+    if (c.status != CorrelationStatus::kTracked) continue;
+    ++tracked;
+    const double tol = 1e-6;
+    EXPECT_LE(std::abs(c.code_error_m - c.acquired_delay_m), c.reach_m + tol) << trial;
+    EXPECT_GE(c.code_error_m, c.first_delay_m - c.reach_m - tol) << trial;
+    EXPECT_LE(c.code_error_m, c.last_delay_m + c.reach_m + tol) << trial;
+    EXPECT_LE(c.num_rays_used, o.max_rays);
+    EXPECT_EQ(c.num_rays_used + c.num_rays_pruned + c.num_rays_out_of_reach,
+              std::min<int>(static_cast<int>(rays.size()),
+                            o.combination == RayCombination::kCoherentShortest ? o.num_shortest
+                                                                               : 1 << 20));
+  }
+  EXPECT_GT(tracked, 2000);
 }
 
 TEST(CorrelatorTest, NothingArrives) {

@@ -340,14 +340,17 @@ TEST(GeneratorTest, MultipathCodeErrorWithinTheCorrelatorBound) {
   for (const std::string model : {"ublox-m8t", "ublox-f9p"}) {
     for (const RayCombination combination :
          {RayCombination::kCoherentShortest, RayCombination::kPowerSum}) {
-      for (std::size_t i = 0; i < positions.size(); ++i) {
-        ReceiverSetup rx =
-            Receiver(model + "-" + std::string(ToString(combination)) + "-" + std::to_string(i),
-                     model,
-                     positions[i]);
-        rx.model.correlator.combination = combination;
-        rx.model.correlator.num_shortest = 2;
-        receivers.push_back(rx);
+      for (const bool follow : {false, true}) {  // the DLL on the first ray, on the acquired peak
+        for (std::size_t i = 0; i < positions.size(); ++i) {
+          ReceiverSetup rx = Receiver(model + "-" + std::string(ToString(combination)) +
+                                          (follow ? "-acquired-" : "-first-") + std::to_string(i),
+                                      model,
+                                      positions[i]);
+          rx.model.correlator.combination = combination;
+          rx.model.correlator.num_shortest = 2;
+          rx.model.correlator.follow_acquired_peak = follow;
+          receivers.push_back(rx);
+        }
       }
     }
   }
@@ -411,7 +414,17 @@ TEST(GeneratorTest, MultipathCodeErrorWithinTheCorrelatorBound) {
         if (delta > 0.5 * d) ++beyond_half_spacing[{name, d}];
         bound_m = a / (1.0 - a) * std::min(delta, 0.5 * d) * signal.chip_length_m;
       } else {
-        EXPECT_EQ(l.num_rays_used, static_cast<int>(others.size()) + 1);
+        // The correlators follow the direct peak (the largest correlation here): the rays
+        // within 20 dB of the direct one (amplitude >= 0.1, CorrelatorOptions::
+        // prune_below_strongest_db) and within its reach of 1 + d/2 chips, at most max_rays.
+        int followed = 1;
+        for (const Ray& ray : others) {
+          followed += std::abs(ray.amplitude) >= 0.1 &&
+                      ray.delay_m / signal.chip_length_m < 1.0 + 0.5 * d;
+        }
+        EXPECT_EQ(l.num_rays_used, rx.model.correlator.follow_acquired_peak
+                                       ? std::min(followed, rx.model.correlator.max_rays)
+                                       : static_cast<int>(others.size()) + 1);
         // Power sum: the discriminator is 2 x (2 - d) for the direct ray inside |x| <= d/2, and
         // each other ray (a_i, delta_i) adds a_i^2 (L(u)^2 - L(u + d)^2), at most a_i^2 (2 - d)
         // min(d, 2 |x - delta_i|) in size. At the zero crossing, with P = sum a_i^2 < 1:

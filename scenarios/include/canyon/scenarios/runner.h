@@ -74,7 +74,8 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
 // The receiver model of a receiver spec: the named built-in model with the spec's overrides
 // (cn0_offset_dbhz added to every constellation's offset; tracking_threshold_dbhz replacing
 // the threshold, the acquisition threshold kept the same distance above it unless
-// acquisition_threshold_dbhz is given too; ray_combination replacing the correlators' rule).
+// acquisition_threshold_dbhz is given too; ray_combination replacing the correlators' rule, dll_peak the peak
+// their DLL follows).
 sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec);
 
 

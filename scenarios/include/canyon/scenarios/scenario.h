@@ -84,6 +84,9 @@ struct ReceiverSpec {
   std::optional<double> tracking_threshold_dbhz;
   std::optional<double> acquisition_threshold_dbhz;
   std::string ray_combination;  // "": the model's
+  // The peak the DLL follows: "acquired" (sim::CorrelatorOptions::follow_acquired_peak) or
+  // "first-ray" (the model before issue 16); "": the model's.
+  std::string dll_peak;
   // Satellites the receiver never tracks ("C01", ...); removed from a recording too.
   std::vector<gnss::SatId> exclude_satellites;
 

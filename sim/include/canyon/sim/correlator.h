@@ -116,7 +116,32 @@ struct CorrelatorOptions {
   // C/N0 gain from the prompt correlator at the tracking point, |R(x)|, instead of the phasor
   // sum |sum c_i| of the brief formula (which lets a ray longer than a chip fade the signal).
   bool cn0_from_prompt = false;
-  // The DLL root is searched in [tau_first - search_margin, tau_last + search_margin] chips.
+  // The DLL follows the correlation peak it acquired (Kaplan & Hegarty 2006, ch. 5:
+  // acquisition picks the code phase of the largest correlation, the DLL then pulls in to the
+  // stable point of that peak): the rays kept (below) are searched for the delay where the
+  // composite correlation power is largest, and only the rays within the correlator's reach of
+  // it, 1 + d/2 chips (the code autocorrelation is 1 chip wide, the early and late replicas
+  // d/2 off), enter the discriminator, the C/N0 and the carrier; the tracking point is the
+  // stable zero crossing nearest the acquired delay within that reach. Rays further away are
+  // other peaks, which do not pull this one, and a set of weak rays spread over several chips
+  // does not form one wide peak that the discriminator centres (the multipath error envelope,
+  // Braasch 1996 in Parkinson & Spilker I, ch. 14: a ray more than 1 + d/2 chips late has no
+  // effect). false: every ray used,
+  // the root nearest the first ray searched within search_margin_chips of it, then over all
+  // rays (the model before issue 16).
+  // Off in the library and the built-in models until the simulator's figures are re-derived
+  // with it (issue 16; a scenario turns it on per receiver with dll_peak: acquired).
+  bool follow_acquired_peak = false;
+  // Rays weaker than the strongest by more than this (amplitude, dB) are dropped before
+  // acquisition: a ray 20 dB down carries 1 % of the strongest's power, under the resolution
+  // of a 1 s C/N0 estimate and of the power-sum discriminator's weights (docs/simulator.md,
+  // "Which rays"). Only with follow_acquired_peak.
+  double prune_below_strongest_db = 20.0;
+  // At most this many rays, the strongest (ties: the earlier), are kept. Only with
+  // follow_acquired_peak.
+  int max_rays = 8;
+  // follow_acquired_peak = false: the DLL root is searched in [tau_first - search_margin,
+  // tau_last + search_margin] chips.
   double search_margin_chips = 1.5;
   // Bisection stops at this bracket width, chips.
   double root_tolerance_chips = 1e-10;
@@ -126,6 +151,9 @@ struct CorrelatorOptions {
     return shape == CorrelationShape::kBoc11 ? boc11_early_late_spacing_chips
                                              : early_late_spacing_chips;
   }
+  // How far from the tracking point a ray still reaches the early or late correlator,
+  // 1 + d/2 chips.
+  double ReachChips(CorrelationShape shape) const { return 1.0 + 0.5 * SpacingFor(shape); }
 
   // "" or a message naming the first invalid member.
   std::string Validate() const;
@@ -142,9 +170,23 @@ std::string_view ToString(CorrelationStatus status);
 struct CombinedSignal {
   CorrelationStatus status = CorrelationStatus::kNoSignal;
   bool direct = false;  // the direct ray is among the rays used (LOS reception)
+  // Rays that entered the correlators (with follow_acquired_peak: those within reach of the
+  // acquired peak).
   int num_rays_used = 0;
+  // With follow_acquired_peak: rays dropped as too weak or beyond max_rays, and rays kept but
+  // beyond the correlator's reach of the acquired peak.
+  int num_rays_pruned = 0;
+  int num_rays_out_of_reach = 0;
+  // Index (into the rays given) of the strongest ray used; -1 with none.
+  int strongest_ray = -1;
   // Delay of the first ray used (0 with the direct ray), metres.
   double first_delay_m = 0.0;
+  // The delay of the largest correlation (the acquired peak) and of the last ray used, and the
+  // correlator's reach (1 + d/2 chips), metres: a tracked signal's code error lies within
+  // [first_delay_m - reach_m, last_delay_m + reach_m] (with follow_acquired_peak).
+  double acquired_delay_m = 0.0;
+  double last_delay_m = 0.0;
+  double reach_m = 0.0;
   // C/N0 = open-sky C/N0 at the satellite's elevation + cn0_gain_db; -inf when nothing arrives
   // (the measurement must then be absent, never 0).
   double cn0_gain_db = -std::numeric_limits<double>::infinity();
