@@ -10,6 +10,9 @@
 //  - SPP (wls-fde, defaults) horizontal median error against the surveyed point.
 // The table printed is the one in docs/validation.md, "Simulator against the real F9P".
 #include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <filesystem>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -23,6 +26,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/plot/plot.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
@@ -97,32 +101,151 @@ FileStats Measure(const gnss::ObsData& obs,
   return stats;
 }
 
+// Pseudorange residuals after the clock, both files the same way: each first single-frequency
+// code measurement minus its model at the surveyed point (SppSolver::ModelAt: geometry, Sagnac,
+// satellite clock and group delay, Klobuchar, Saastamoinen), less the receiver clock of its
+// clock group in that epoch, taken as the median residual of the group's predicted-LOS
+// satellites (at least two; otherwise the group's epoch is left out). Class: canyon's line of
+// sight through the model from the surveyed point.
+struct Residual {
+  double elevation_deg = 0.0;
+  bool los = false;
+  double residual_m = 0.0;
+};
+
+std::vector<Residual> ResidualsAfterTheClock(const gnss::ObsData& obs,
+                                             const gnss::NavData& nav,
+                                             const raytrace::Scene& scene,
+                                             const gnss::Geodetic& rx_geo) {
+  const Eigen::Vector3d rx_ecef = gnss::EcefFromGeodetic(rx_geo);
+  const Eigen::Vector3d rx_enu = gnss::LocalEnuFrame(scene.mesh().origin).EnuFromEcef(rx_ecef);
+  gnss::SppOptions options;
+  options.elevation_mask_rad = 0.0;  // every satellite above the horizon gets its residual
+  const gnss::SppSolver solver(options);
+  const auto preferences = gnss::SignalPreferences::SingleFrequencyDefaults();
+  std::vector<Residual> out;
+  for (const gnss::ObsEpoch& epoch : obs.epochs) {
+    if (!epoch.IsObservation()) continue;
+    const auto measurements = gnss::ExtractCodeMeasurements(obs.header, epoch, preferences);
+    const auto model = solver.ModelAt(epoch.time, measurements, nav, rx_ecef, {});
+    std::map<int, std::vector<double>> los_by_group;
+    std::vector<std::pair<const gnss::SatelliteResult*, bool>> sats;
+    for (const gnss::SatelliteResult& r : model) {
+      const gnss::Constellation c = r.sat.constellation;
+      if (!r.HasSatellite() || r.azel.elevation_rad < 0.0 ||
+          !(c == gnss::Constellation::kGps || c == gnss::Constellation::kGlonass ||
+            c == gnss::Constellation::kGalileo || c == gnss::Constellation::kBeidou)) {
+        continue;
+      }
+      const bool los = raytrace::IsLineOfSight(scene, rx_enu, r.azel);
+      if (los) los_by_group[r.clock_group].push_back(r.residual_m);
+      sats.push_back({&r, los});
+    }
+    for (const auto& [r, los] : sats) {
+      const auto it = los_by_group.find(r->clock_group);
+      if (it == los_by_group.end() || it->second.size() < 2) continue;
+      out.push_back({r->azel.elevation_rad / kDegToRad, los, r->residual_m - Median(it->second)});
+    }
+  }
+  return out;
+}
+
+struct ResidualStats {
+  int n = 0;
+  double median_m = NAN, p95_m = NAN;  // of |residual|
+  std::array<double, 3> share_above = {NAN, NAN, NAN};  // 50, 100, 150 m
+};
+
+ResidualStats StatsOf(std::vector<double> abs_m) {
+  ResidualStats s;
+  s.n = static_cast<int>(abs_m.size());
+  if (abs_m.empty()) return s;
+  std::sort(abs_m.begin(), abs_m.end());
+  s.median_m = abs_m[abs_m.size() / 2];
+  s.p95_m = abs_m[static_cast<std::size_t>(0.95 * (abs_m.size() - 1))];
+  const std::array<double, 3> bounds = {50.0, 100.0, 150.0};
+  for (std::size_t b = 0; b < 3; ++b) {
+    s.share_above[b] = 100.0 * static_cast<double>(std::count_if(abs_m.begin(), abs_m.end(),
+                                                                 [&](double v) { return v > bounds[b]; })) /
+                       abs_m.size();
+  }
+  return s;
+}
+
+// |residual| of a class in an elevation band [lo, hi) degrees.
+std::vector<double> Select(const std::vector<Residual>& all, bool los, double lo, double hi) {
+  std::vector<double> v;
+  for (const Residual& r : all) {
+    if (r.los == los && r.elevation_deg >= lo && r.elevation_deg < hi) v.push_back(std::abs(r.residual_m));
+  }
+  return v;
+}
+
+// The empirical CDF of v as a plot series (x: |residual| m, y: share %).
+plot::Series Cdf(std::string name, std::vector<double> v, plot::Colour colour, bool dashed_like) {
+  std::sort(v.begin(), v.end());
+  plot::Series s;
+  s.name = std::move(name);
+  s.colour = colour;
+  s.line_width_px = dashed_like ? 1.5 : 3.0;
+  for (std::size_t i = 0; i < v.size(); i += std::max<std::size_t>(1, v.size() / 400)) {
+    s.x.push_back(v[i]);
+    s.y.push_back(100.0 * static_cast<double>(i + 1) / v.size());
+  }
+  if (!v.empty()) {
+    s.x.push_back(v.back());
+    s.y.push_back(100.0);
+  }
+  return s;
+}
+
+// One simulation of the scenario for every test of this file.
+struct Simulated {
+  std::string scenario_path;
+  gnss::NavData nav;
+  std::unique_ptr<raytrace::Scene> scene;
+  gnss::ObsData real, simulated;
+  bool ok = false;
+};
+
+const Simulated& Shared() {
+  static const Simulated* shared = [] {
+    auto* out = new Simulated;
+    out->scenario_path = canyon::testing::ScenarioFile("hk-f9p-static.yaml");
+    const auto scenario = canyon::testing::LoadRepositoryScenario("hk-f9p-static.yaml");
+    if (!scenario.ok()) return out;
+    const auto dir = canyon::testing::MakeTempDir("hk-f9p-realism");
+    RunOptions options;
+    options.threads = 2;
+    const auto run = RunScenario(scenario.value, dir.string(), options);
+    if (!run.ok()) return out;
+    auto prepared = PrepareScenario(scenario.value);
+    if (!prepared.ok() || prepared.value.scene == nullptr) return out;
+    auto real = gnss::ReadRinexObsFile(SharedDataPath(canyon::testing::kHkTstObs));
+    auto simulated = gnss::ReadRinexObsFile(run.value.files.observation_paths.at(0));
+    if (!real.ok() || !simulated.ok()) return out;
+    out->nav = std::move(prepared.value.nav);
+    out->scene = std::move(prepared.value.scene);
+    out->real = std::move(real.value);
+    out->simulated = std::move(simulated.value);
+    out->ok = true;
+    return out;
+  }();
+  return *shared;
+}
+
 TEST(HkF9pRealism, SimulatedReceiverMatchesTheRealOne) {
   CANYON_REQUIRE_SHARED_DATA(kKml);
   CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
-  const std::string scenario_path = canyon::testing::ScenarioFile("hk-f9p-static.yaml");
-  const auto scenario = canyon::testing::LoadRepositoryScenario("hk-f9p-static.yaml");
-  ASSERT_TRUE(scenario.ok()) << scenario.errors.front().ToString();
-  const auto dir = canyon::testing::MakeTempDir("hk-f9p-realism");
-  RunOptions options;
-  options.threads = 2;
-  const auto run = RunScenario(scenario.value, dir.string(), options);
-  ASSERT_TRUE(run.ok()) << run.errors.front().ToString();
-
+  const Simulated& sim = Shared();
+  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
+  const std::string& scenario_path = sim.scenario_path;
   // Both files read back from disk and measured with the same scene and navigation data.
-  const auto prepared = PrepareScenario(scenario.value);
-  ASSERT_TRUE(prepared.ok());
-  ASSERT_NE(prepared.value.scene, nullptr);
-  const auto real = gnss::ReadRinexObsFile(SharedDataPath(canyon::testing::kHkTstObs));
-  ASSERT_TRUE(real.ok());
-  const auto simulated = gnss::ReadRinexObsFile(run.value.files.observation_paths.at(0));
-  ASSERT_TRUE(simulated.ok()) << simulated.errors.front().ToString();
   const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
                               canyon::testing::kHkTstTruthLonDeg * kDegToRad,
                               canyon::testing::kHkTstTruthHeightM};
-  const FileStats r = Measure(real.value, prepared.value.nav, *prepared.value.scene, rx_geo);
-  const FileStats s =
-      Measure(simulated.value, prepared.value.nav, *prepared.value.scene, rx_geo);
+  const FileStats r = Measure(sim.real, sim.nav, *sim.scene, rx_geo);
+  const FileStats s = Measure(sim.simulated, sim.nav, *sim.scene, rx_geo);
 
   std::printf("Simulated F9P (canyon, %s) against the real F9P at the TST point:\n",
               scenario_path.c_str());
@@ -177,6 +300,76 @@ TEST(HkF9pRealism, SimulatedReceiverMatchesTheRealOne) {
   EXPECT_NEAR(s.per_epoch.Value(), r.per_epoch.Value(), 2.0);
   EXPECT_GE(s.spp_h_median_m, 0.5 * r.spp_h_median_m);
   EXPECT_LE(s.spp_h_median_m, 2.0 * r.spp_h_median_m);
+}
+
+// Issue 16: simulated against real pseudorange residuals after the clock at the real F9P's
+// point, by class and elevation band. Printed (docs/validation.md, "Residuals against the real
+// F9P"), with a CDF figure when CANYON_FIGURES_DIR is set.
+TEST(HkF9pRealism, PseudorangeResidualsByClassAndElevation) {
+  CANYON_REQUIRE_SHARED_DATA(kKml);
+  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
+  const Simulated& sim = Shared();
+  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
+  const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
+                              canyon::testing::kHkTstTruthLonDeg * kDegToRad,
+                              canyon::testing::kHkTstTruthHeightM};
+  const std::vector<Residual> real = ResidualsAfterTheClock(sim.real, sim.nav, *sim.scene, rx_geo);
+  const std::vector<Residual> simulated =
+      ResidualsAfterTheClock(sim.simulated, sim.nav, *sim.scene, rx_geo);
+  ASSERT_GT(real.size(), 1000u);
+  ASSERT_GT(simulated.size(), 1000u);
+  std::printf("Pseudorange residuals after the clock (|r|), real F9P against canyon (%s):\n"
+              "| class | elevation | n real / sim | median real / sim (m) | p95 real / sim (m) | "
+              "> 50 m real / sim | > 100 m | > 150 m |\n|---|---|---|---|---|---|---|---|\n",
+              sim.scenario_path.c_str());
+  const std::vector<std::pair<double, double>> bands = {{0, 15}, {15, 30}, {30, 60}, {60, 90.1}, {0, 90.1}};
+  std::array<ResidualStats, 2> all_nlos;
+  for (const bool los : {true, false}) {
+    for (const auto& [lo, hi] : bands) {
+      const ResidualStats r = StatsOf(Select(real, los, lo, hi));
+      const ResidualStats s = StatsOf(Select(simulated, los, lo, hi));
+      if (!los && lo == 0 && hi > 90) all_nlos = {r, s};
+      std::printf("| %s | %s | %d / %d | %.1f / %.1f | %.1f / %.1f | %.1f / %.1f %% | %.1f / %.1f %% | "
+                  "%.2f / %.2f %% |\n",
+                  los ? "LOS" : "NLOS",
+                  hi > 90 && lo == 0 ? "all" : (std::to_string(static_cast<int>(lo)) + "-" +
+                                                std::to_string(static_cast<int>(hi)) + " deg").c_str(),
+                  r.n, s.n, r.median_m, s.median_m, r.p95_m, s.p95_m, r.share_above[0],
+                  s.share_above[0], r.share_above[1], s.share_above[1], r.share_above[2],
+                  s.share_above[2]);
+    }
+  }
+  if (const char* dir = std::getenv("CANYON_FIGURES_DIR")) {
+    plot::Chart chart;
+    chart.options.title = "HK TST F9P point: |pseudorange residual| after the clock (real file vs canyon)";
+    chart.options.x.title = "|residual| (m)";
+    chart.options.x.min = 0.0;
+    chart.options.x.max = 200.0;
+    chart.options.y.title = "share of measurements (%)";
+    chart.options.y.min = 0.0;
+    chart.options.y.max = 100.0;
+    chart.series.push_back(Cdf("LOS, real F9P", Select(real, true, 0, 91), {0, 90, 200}, false));
+    chart.series.push_back(Cdf("LOS, canyon", Select(simulated, true, 0, 91), {120, 170, 255}, true));
+    chart.series.push_back(Cdf("NLOS, real F9P", Select(real, false, 0, 91), {200, 40, 30}, false));
+    chart.series.push_back(Cdf("NLOS, canyon", Select(simulated, false, 0, 91), {250, 150, 130}, true));
+    ASSERT_EQ(chart.Validate(), "");
+    const std::string path = (std::filesystem::path(dir) / "hk-f9p-residuals-cdf.png").string();
+    EXPECT_EQ(plot::WritePng(plot::Render(chart).image, path), "");
+    std::printf("wrote %s\n", path.c_str());
+  }
+  // The share above 150 m of all measurements, both files (printed: the simulated tail is
+  // where canyon differs from the real receiver, docs/validation.md).
+  const double real_share = all_nlos[0].share_above[2] * all_nlos[0].n / real.size();
+  const double sim_share = all_nlos[1].share_above[2] * all_nlos[1].n / simulated.size();
+  std::printf("residuals above 150 m: real %.2f %%, canyon %.2f %% of all measurements\n",
+              real_share, sim_share);
+  // Asserted: the LOS residuals, where the models (clock, atmosphere, tracking noise,
+  // multipath) and not the city decide, agree: medians within 1 m, p95 within a factor 2.
+  const ResidualStats real_los = StatsOf(Select(real, true, 0, 91));
+  const ResidualStats sim_los = StatsOf(Select(simulated, true, 0, 91));
+  EXPECT_NEAR(sim_los.median_m, real_los.median_m, 1.0);
+  EXPECT_LE(sim_los.p95_m, 2.0 * real_los.p95_m);
+  EXPECT_GE(sim_los.p95_m, 0.5 * real_los.p95_m);
 }
 
 }  // namespace
