@@ -263,6 +263,8 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
   o.models.atmosphere_residuals = scenario.models.atmosphere_residuals;
   o.models.noise = scenario.models.noise;
   o.elevation_mask_rad = scenario.models.elevation_mask_rad;
+  o.propagation.materials.facade_roughness_m = scenario.models.facade_roughness_m;
+  o.propagation.diffraction.materials.facade_roughness_m = scenario.models.facade_roughness_m;
   o.seed = scenario.seed;
   o.threads = options.threads;
   if (const std::string invalid = o.Validate(); !invalid.empty()) {

@@ -570,7 +570,8 @@ gnss::Parsed<Scenario> ParseScenario(std::string_view text,
                 "multipath",
                 "atmosphere_residuals",
                 "noise",
-                "elevation_mask_deg"});
+                "elevation_mask_deg",
+                "facade_roughness_m"});
     s.models.reflections = c.Bool(m, "reflections", "models").value_or(true);
     s.models.double_reflections = c.Bool(m, "double_reflections", "models").value_or(false);
     if (s.models.double_reflections && !s.models.reflections) {
@@ -587,6 +588,8 @@ gnss::Parsed<Scenario> ParseScenario(std::string_view text,
     s.models.multipath = c.Bool(m, "multipath", "models").value_or(true);
     s.models.atmosphere_residuals = c.Bool(m, "atmosphere_residuals", "models").value_or(true);
     s.models.noise = c.Bool(m, "noise", "models").value_or(true);
+    s.models.facade_roughness_m =
+        c.Ranged(m, "facade_roughness_m", "models", false, 0.0, 1.0).value_or(0.0);
   }
   if (const auto seed = c.Ranged(root, "seed", "", false, 0.0, 9.0e15)) {
     s.seed = static_cast<std::uint64_t>(*seed);

@@ -50,10 +50,20 @@ std::optional<ItuMaterialCoefficients> ItuCoefficients(Material material) {
   return std::nullopt;
 }
 
+double RoughnessFactor(double roughness_m, double cos_incidence, double frequency_hz) {
+  const double lambda_m = gnss::kSpeedOfLight_mps / frequency_hz;
+  const double g = gnss::kPi * roughness_m * cos_incidence / lambda_m;
+  return std::exp(-8.0 * g * g);
+}
+
 std::string MaterialOptions::Validate() const {
   std::ostringstream out;
   if (unknown_as == Material::kUnknown) {
     return "MaterialOptions::unknown_as = unknown, must be a material";
+  }
+  if (!(facade_roughness_m >= 0.0 && facade_roughness_m <= 1.0)) {
+    out << "MaterialOptions::facade_roughness_m = " << facade_roughness_m << ", must be in [0, 1]";
+    return out.str();
   }
   if (!(gnss_rums_relative_permittivity >= 1.0) || !std::isfinite(gnss_rums_relative_permittivity)) {
     out << "MaterialOptions::gnss_rums_relative_permittivity = " << gnss_rums_relative_permittivity

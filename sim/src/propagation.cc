@@ -148,7 +148,14 @@ CircularField ReflectionField(const raytrace::ReflectionPath& path,
   assert(path.order >= 1 && path.order <= raytrace::kMaxReflectionOrder);
   auto coefficients = [&](const raytrace::Bounce& b) {
     const cd eta = ComplexRelativePermittivityOf(b.material, frequency_hz, materials);
-    return CircularReflection(FresnelReflection(eta, b.incidence_rad));
+    FresnelCoefficients f = FresnelReflection(eta, b.incidence_rad);
+    if (materials.facade_roughness_m > 0.0 && b.material != citymodels::Material::kGround) {
+      const double rho =
+          RoughnessFactor(materials.facade_roughness_m, std::cos(b.incidence_rad), frequency_hz);
+      f.te *= rho;
+      f.tm *= rho;
+    }
+    return CircularReflection(f);
   };
   CircularField field{1.0, 0.0};
   field = Bounce(field, coefficients(path.bounces[0]));
@@ -248,18 +255,38 @@ CircularField DiffractionField(const raytrace::DiffractionPath& path,
   g.wedge_n = path.wedge_n;
   g.distance_parameter_m = path.distance_m * sin_beta0 * sin_beta0;  // plane wave: L = s sin^2
   UtdCoefficients d;
-  if (options.model == DiffractionModel::kPerfectConductor) {
+  // Each face's reflection at the incidence angle of the ray it reflects (0-face: the incident
+  // ray at phi'; n-face: the ray towards the receiver, at n pi - phi from that face);
+  // cos(incidence) = sin(beta0) |sin(angle from the face)|.
+  const double cos0 = std::min(1.0, sin_beta0 * std::abs(std::sin(path.phi_incident_rad)));
+  const double cosn =
+      std::min(1.0, sin_beta0 * std::abs(std::sin(path.wedge_n * kPi - path.phi_rad)));
+  const double roughness_m = options.material == citymodels::Material::kGround
+                                 ? 0.0
+                                 : options.materials.facade_roughness_m;
+  if (options.model == DiffractionModel::kPerfectConductor && !(roughness_m > 0.0)) {
     d = UtdWedgeCoefficients(g, k);
   } else {
-    // Luebbers (1984): each face's Fresnel coefficients at the incidence angle of the ray it
-    // reflects (0-face: the incident ray at phi'; n-face: the ray towards the receiver, at
-    // n pi - phi from that face); cos(incidence) = sin(beta0) |sin(angle from the face)|.
-    const cd eta = ComplexRelativePermittivityOf(options.material, frequency_hz, options.materials);
-    const double cos0 = std::min(1.0, sin_beta0 * std::abs(std::sin(path.phi_incident_rad)));
-    const double cosn =
-        std::min(1.0, sin_beta0 * std::abs(std::sin(path.wedge_n * kPi - path.phi_rad)));
-    d = UtdWedgeCoefficients(g, k, FresnelReflection(eta, std::acos(cos0)),
-                             FresnelReflection(eta, std::acos(cosn)));
+    // Luebbers (1984): the Fresnel coefficients of each face (a perfect conductor's -1 / +1
+    // with kPerfectConductor), times the face's roughness factor (materials.h): the
+    // reflection-boundary terms continue the reflected field across its boundary, so they lose
+    // what the specular reflection loses.
+    FresnelCoefficients r0{-1.0, 1.0}, rn{-1.0, 1.0};
+    if (options.model == DiffractionModel::kLuebbersImpedance) {
+      const cd eta =
+          ComplexRelativePermittivityOf(options.material, frequency_hz, options.materials);
+      r0 = FresnelReflection(eta, std::acos(cos0));
+      rn = FresnelReflection(eta, std::acos(cosn));
+    }
+    if (roughness_m > 0.0) {
+      const double rho0 = RoughnessFactor(roughness_m, cos0, frequency_hz);
+      const double rhon = RoughnessFactor(roughness_m, cosn, frequency_hz);
+      r0.te *= rho0;
+      r0.tm *= rho0;
+      rn.te *= rhon;
+      rn.tm *= rhon;
+    }
+    d = UtdWedgeCoefficients(g, k, r0, rn);
   }
   const double spreading = 1.0 / std::sqrt(path.distance_m);  // plane wave, straight edge
   return {0.5 * (d.soft + d.hard) * spreading, 0.5 * (d.soft - d.hard) * spreading};

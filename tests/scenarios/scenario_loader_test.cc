@@ -112,6 +112,20 @@ TEST(ScenarioLoader, DllPeakPerReceiver) {
             "five.yaml:12: receivers[0].dll_peak: expected acquired or first-ray, got 'strongest'");
 }
 
+TEST(ScenarioLoader, FacadeRoughnessReachesThePropagation) {
+  std::string text = kGood;
+  const std::string models = "models: {reflections: true, diffraction: false}";
+  text.replace(text.find(models), models.size(),
+               "models: {reflections: true, diffraction: false, facade_roughness_m: 0.02}");
+  auto s = ParseScenario(text, "five.yaml", "");
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_EQ(s.value.models.facade_roughness_m, 0.02);
+  text.replace(text.find("0.02}"), 5, "2.5}");
+  s = ParseScenario(text, "five.yaml", "");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(), "five.yaml:14: models.facade_roughness_m: must be in [0, 1], got 2.5");
+}
+
 TEST(ScenarioLoader, GeneratedCityOpenAreas) {
   std::string text = kGood;
   const std::string city = "generate: {preset: hongkong, seed: 7, size_m: 600}";

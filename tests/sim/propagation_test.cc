@@ -443,6 +443,70 @@ TEST(UtdTest, LuebbersWithPerfectFacesIsThePerfectConductor) {
   EXPECT_EQ(a.hard, b.hard);
 }
 
+// Issue 16: facade roughness (materials.h, RoughnessFactor).
+TEST(RoughnessTest, RayleighFactorClosedForm) {
+  const double lambda = gnss::kSpeedOfLight_mps / gnss::kGpsL1_hz;
+  EXPECT_EQ(RoughnessFactor(0.0, 1.0, gnss::kGpsL1_hz), 1.0);
+  EXPECT_EQ(RoughnessFactor(0.05, 0.0, gnss::kGpsL1_hz), 1.0);  // grazing
+  for (const double sigma : {0.01, 0.02, 0.05}) {
+    for (const double c : {1.0, 0.5, 0.1}) {
+      const double g = 2.0 * kPi / lambda * sigma * c;  // k sigma cos(theta)
+      EXPECT_NEAR(RoughnessFactor(sigma, c, gnss::kGpsL1_hz), std::exp(-2.0 * g * g), 1e-15);
+    }
+  }
+  EXPECT_NEAR(RoughnessFactor(0.02, 1.0, gnss::kGpsL1_hz), 0.42, 0.005);  // the header's figure
+}
+
+TEST(RoughnessTest, ReflectionsAndTheReflectionBoundaryTermsLoseTheSpecularPart) {
+  // A single bounce on concrete at 30 deg from the normal: both circular coefficients scale by
+  // the factor; ground stays smooth.
+  raytrace::ReflectionPath path;
+  path.order = 1;
+  const double incidence = 30.0 * kDegToRad;
+  const Eigen::Vector3d k_in(-std::cos(incidence), 0.0, -std::sin(incidence));
+  path.bounces[0] = MakeBounce({10, 0, 5}, Eigen::Vector3d::UnitX(), k_in, citymodels::Material::kConcrete);
+  MaterialOptions rough;
+  rough.facade_roughness_m = 0.02;
+  const double rho = RoughnessFactor(0.02, std::cos(incidence), gnss::kGpsL1_hz);
+  const CircularField smooth_f = ReflectionField(path, gnss::kGpsL1_hz);
+  const CircularField rough_f = ReflectionField(path, gnss::kGpsL1_hz, rough);
+  EXPECT_LT(std::abs(rough_f.rhcp - rho * smooth_f.rhcp), 1e-15);
+  EXPECT_LT(std::abs(rough_f.lhcp - rho * smooth_f.lhcp), 1e-15);
+  path.bounces[0].material = citymodels::Material::kGround;
+  EXPECT_LT(std::abs(ReflectionField(path, gnss::kGpsL1_hz, rough).lhcp -
+                     ReflectionField(path, gnss::kGpsL1_hz).lhcp),
+            1e-15);
+
+  // Diffraction: a vanishing roughness takes the face-weighted form with a perfect conductor's
+  // faces, which equals the perfect conductor; a rough facade weakens the field by little at
+  // the incident shadow boundary (the incident terms) and by the factor's order at the
+  // 0-face's reflection boundary, where the field continues the reflection.
+  raytrace::DiffractionPath d;
+  d.phi_incident_rad = 60.0 * kDegToRad;
+  d.beta0_rad = 0.5 * kPi;
+  d.wedge_n = 1.5;
+  d.distance_m = 150.0;
+  DiffractionFieldOptions smooth_options, rough_options, tiny_options;
+  rough_options.materials.facade_roughness_m = 0.02;
+  tiny_options.materials.facade_roughness_m = 1e-12;
+  for (const double phi_deg : {100.0, 119.0, 121.0, 200.0, 239.0, 241.0}) {
+    d.phi_rad = phi_deg * kDegToRad;
+    const CircularField s = DiffractionField(d, gnss::kGpsL1_hz, smooth_options);
+    const CircularField t = DiffractionField(d, gnss::kGpsL1_hz, tiny_options);
+    EXPECT_LT(std::abs(s.rhcp - t.rhcp), 1e-12) << phi_deg;
+    EXPECT_LT(std::abs(s.lhcp - t.lhcp), 1e-12) << phi_deg;
+  }
+  const auto magnitude = [&](double phi_deg, const DiffractionFieldOptions& o) {
+    d.phi_rad = phi_deg * kDegToRad;
+    const CircularField f = DiffractionField(d, gnss::kGpsL1_hz, o);
+    return std::hypot(std::abs(f.rhcp), std::abs(f.lhcp));
+  };
+  // 0-face RSB at pi - phi' = 120 deg, ISB at pi + phi' = 240 deg.
+  const double rho0 = RoughnessFactor(0.02, std::sin(d.phi_incident_rad), gnss::kGpsL1_hz);
+  EXPECT_NEAR(magnitude(120.5, rough_options) / magnitude(120.5, smooth_options), rho0, 0.1);
+  EXPECT_GT(magnitude(240.5, rough_options) / magnitude(240.5, smooth_options), 0.9);
+}
+
 TEST(DiffractionFieldTest, CircularCombinationOfThePath) {
   raytrace::DiffractionPath path;
   path.phi_incident_rad = 50.0 * kDegToRad;

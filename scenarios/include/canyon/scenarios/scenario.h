@@ -102,6 +102,8 @@ struct ModelSwitches {
   bool noise = true;
   // Satellites below this elevation (receiver horizon) are not simulated.
   double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  // sim::MaterialOptions::facade_roughness_m (0: smooth facades).
+  double facade_roughness_m = 0.0;
 };
 
 struct Scenario {

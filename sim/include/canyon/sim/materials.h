@@ -32,6 +32,15 @@ struct MaterialProperties {
   double conductivity_s_per_m = 0.0;   // sigma
 };
 
+// The Rayleigh roughness factor of the specular reflection off a surface whose height has the
+// standard deviation roughness_m, for a wave incident at cos_incidence (from the normal):
+// rho_s = exp(-8 (pi roughness_m cos_incidence / lambda)^2) (Ament 1953, "Toward a theory of
+// reflection by a rough surface", Proc. IRE 41(1); used on building walls by Landron,
+// Feuerstein & Rappaport 1996, IEEE Trans. AP 44(3), eq. 6). 1 for a smooth surface and at
+// grazing incidence; a near-normal reflection at L1 (lambda 0.19 m) keeps 0.80 of its field at
+// 1 cm, 0.42 at 2 cm, 0.004 at 5 cm.
+double RoughnessFactor(double roughness_m, double cos_incidence, double frequency_hz);
+
 // The ITU-R P.2040-2 table 3 row of a material: eps_r = a f^b, sigma = c f^d, f in GHz, valid
 // for frequencies in [min_frequency_ghz, max_frequency_ghz].
 struct ItuMaterialCoefficients {
@@ -55,6 +64,13 @@ struct MaterialOptions {
   citymodels::Material unknown_as = citymodels::Material::kConcrete;
   // GNSS-RUMS's constant (MaterialModel::kGnssRumsConstant).
   double gnss_rums_relative_permittivity = 4.7;
+  // Standard deviation of a building surface's height about its plane (windows, balconies,
+  // signboards, ribs of the facade an LoD1 block leaves out), metres. The specular part of a
+  // reflection off such a surface is the smooth one times the Rayleigh roughness factor
+  // (RoughnessFactor), on the reflections and on the reflection-boundary terms of the UTD
+  // (propagation.h). 0: smooth (the default; issue 16 has not fitted it yet). Ground is not
+  // a building surface and stays smooth.
+  double facade_roughness_m = 0.0;
 
   // "" or a message naming the first invalid member.
   std::string Validate() const;
