@@ -372,5 +372,78 @@ TEST(HkF9pRealism, PseudorangeResidualsByClassAndElevation) {
   EXPECT_GE(sim_los.p95_m, 0.5 * real_los.p95_m);
 }
 
+// Issue 16's calibration figures for this file: C/N0 medians by elevation band and class, and
+// the satellites tracked per epoch, real against simulated. Asserted: the bounds the issue sets
+// for a calibrated model, C/N0 medians within 3 dB in every band with at least 100
+// measurements in both files and tracked satellites within 15 %.
+TEST(HkF9pRealism, Cn0ByElevationBandAndTrackedSatellites) {
+  CANYON_REQUIRE_SHARED_DATA(kKml);
+  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
+  const Simulated& sim = Shared();
+  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
+  const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
+                              canyon::testing::kHkTstTruthLonDeg * kDegToRad,
+                              canyon::testing::kHkTstTruthHeightM};
+  gnss::EphemerisSelectionOptions selection;
+  selection.require_healthy = false;
+  const auto real = canyon::testing::ClassifyByLineOfSight(sim.real, sim.nav, *sim.scene, rx_geo, selection);
+  const auto simulated =
+      canyon::testing::ClassifyByLineOfSight(sim.simulated, sim.nav, *sim.scene, rx_geo, selection);
+  const auto cn0 = [](const std::vector<canyon::testing::ClassifiedMeasurement>& v, bool los,
+                      double lo, double hi) {
+    std::vector<double> out;
+    for (const auto& m : v) {
+      const double el = m.azel.elevation_rad / kDegToRad;
+      if (m.los == los && el >= lo && el < hi) out.push_back(m.cn0_dbhz);
+    }
+    return out;
+  };
+  std::printf("C/N0 median by elevation band (dB-Hz), real F9P / canyon:\n"
+              "| class | elevation | n real / sim | median real / sim | difference |\n|---|---|---|---|---|\n");
+  int bands_within = 0, bands_compared = 0;
+  std::vector<std::string> outside;
+  for (const bool los : {true, false}) {
+    for (const auto& [lo, hi] : std::vector<std::pair<double, double>>{
+             {0, 15}, {15, 30}, {30, 45}, {45, 60}, {60, 90.1}}) {
+      const std::vector<double> r = cn0(real, los, lo, hi);
+      const std::vector<double> s = cn0(simulated, los, lo, hi);
+      const std::string band = std::to_string(static_cast<int>(lo)) + "-" +
+                               std::to_string(static_cast<int>(hi)) + " deg";
+      const double dr = Median(r), ds = Median(s);
+      std::printf("| %s | %s | %zu / %zu | %.1f / %.1f | %+.1f |\n", los ? "LOS" : "NLOS",
+                  band.c_str(), r.size(), s.size(), dr, ds, ds - dr);
+      if (r.size() >= 100 && s.size() >= 100) {
+        ++bands_compared;
+        if (std::abs(ds - dr) <= 3.0) {
+          ++bands_within;
+        } else {
+          outside.push_back(std::string(los ? "LOS " : "NLOS ") + band);
+        }
+      }
+    }
+  }
+  // Satellites tracked per epoch (GPS, GLONASS, Galileo, BeiDou above the horizon).
+  const auto per_epoch = [](const std::vector<canyon::testing::ClassifiedMeasurement>& v,
+                            std::size_t epochs) {
+    return static_cast<double>(v.size()) / static_cast<double>(epochs);
+  };
+  std::size_t real_epochs = 0, sim_epochs = 0;
+  for (const auto& e : sim.real.epochs) real_epochs += e.IsObservation();
+  for (const auto& e : sim.simulated.epochs) sim_epochs += e.IsObservation();
+  const double tracked_real = per_epoch(real, real_epochs);
+  const double tracked_sim = per_epoch(simulated, sim_epochs);
+  std::printf("tracked per epoch: real %.1f, canyon %.1f (%+.0f %%); C/N0 bands within 3 dB: %d of "
+              "%d",
+              tracked_real, tracked_sim, 100.0 * (tracked_sim / tracked_real - 1.0), bands_within,
+              bands_compared);
+  for (const std::string& o : outside) std::printf("; outside: %s", o.c_str());
+  std::printf("\n");
+  EXPECT_NEAR(tracked_sim / tracked_real, 1.0, 0.15);
+  // Every band with data in both files, LOS and NLOS (the LOS curve is fitted to this file's
+  // LOS measurements; the NLOS levels are not fitted).
+  EXPECT_EQ(bands_within, bands_compared);
+  EXPECT_GE(bands_compared, 8);
+}
+
 }  // namespace
 }  // namespace canyon::scenarios
