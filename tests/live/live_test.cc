@@ -82,6 +82,8 @@ Comparison Compare(const std::vector<std::string>& receivers,
   return c;
 }
 
+// The agents wait up to 20 s for their last solutions (the default 3 s left the last 15-26 of
+// 60 epochs without theirs when another test loaded the machine).
 TEST(LiveTest, EveryCompleteEpochHasCanyonRunsSolutionsToAMillimetre) {
   const fs::path dir = LiveTempDir("live");
   const std::string scenario = Quoted(ScenarioFile("five-receivers.yaml"));
@@ -92,7 +94,7 @@ TEST(LiveTest, EveryCompleteEpochHasCanyonRunsSolutionsToAMillimetre) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const double t1_s = WallNow_s();
   const int domain = dds::testing::TestDomainId();
-  const CommandResult live = RunCommand(Canyon("live " + scenario + " --speed 10 --epochs 60 " +
+  const CommandResult live = RunCommand(Canyon("live " + scenario + " --speed 10 --epochs 60 --linger-s 20 " +
                                                "--threads 2 --errormap " + Quoted(a) + " --out " +
                                                Quoted(b) + " --domain " + std::to_string(domain)));
   const double t2_s = WallNow_s();
@@ -124,8 +126,10 @@ TEST(LiveTest, EveryCompleteEpochHasCanyonRunsSolutionsToAMillimetre) {
 
 // The same with the four cars of urban-drive.yaml, whose layer one is the factor graph (auto):
 // the server keeps each agent's window between its epochs, and fgo, sdm-fgo and CP-3DMA from
-// them equal canyon run's. The map is a coarse one given to both (computing canyon run's over
-// the 600 m city takes minutes).
+// them equal canyon run's. The agents wait up to 20 s for their last solutions: the server
+// solves four factor graphs per epoch, which on a loaded machine came after the default 3 s
+// (7 of 20 epochs complete). The map is a coarse one given to both (computing canyon run's
+// over the 600 m city takes minutes).
 TEST(LiveTest, MovingAgentsFactorGraphsGiveCanyonRunsSolutions) {
   const fs::path dir = LiveTempDir("live-drive");
   const std::string scenario = Quoted(ScenarioFile("urban-drive.yaml"));
@@ -143,7 +147,7 @@ TEST(LiveTest, MovingAgentsFactorGraphsGiveCanyonRunsSolutions) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const double t1_s = WallNow_s();
   const int domain = dds::testing::TestDomainId();
-  const CommandResult live = RunCommand(Canyon("live " + scenario + " --speed 5 --epochs 20 " +
+  const CommandResult live = RunCommand(Canyon("live " + scenario + " --speed 5 --epochs 20 --linger-s 20 " +
                                                "--threads 2 --errormap " + Quoted(map) + " --out " +
                                                Quoted(b) + " --domain " + std::to_string(domain)));
   const double t2_s = WallNow_s();
