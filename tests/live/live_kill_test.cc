@@ -75,6 +75,10 @@ TEST(LiveKillTest, TheOthersKeepGettingSolutionsAndTheServerReportsTheLostAgent)
                                        "10",
                                        "--epochs",
                                        std::to_string(kEpochs),
+                                       // Up to 20 s for the last solutions: with the default
+                                       // 3 s a loaded machine left an agent 4 short.
+                                       "--linger-s",
+                                       "20",
                                        "--threads",
                                        "2",
                                        "--errormap",
