@@ -24,6 +24,7 @@
 #include "canyon/raytrace/los.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/sim/receiver_model.h"
+#include "drive_truth.h"
 #include "los_classification.h"
 #include "shared_datasets.h"
 #include "test_paths.h"
@@ -154,6 +155,93 @@ TEST(ReceiverModelRealData, F9pCurveFromHkTstLineOfSightSatellites) {
     if (m.n >= 300) {
       EXPECT_NEAR(m.Value(), 0.0, 3.0) << lo;
     }
+  }
+}
+
+// Issue 16: the open-sky curves of ublox-f9p and ublox-m8t against the two real drives, where
+// no model of the streets is at hand: per 10-degree bin the upper quartile of the GPS C/N0
+// (most of a drive's strongest quarter is line of sight above 20 deg) beside the model's
+// open-sky value at the bin centre. Satellite elevations at the reference trajectory. Printed
+// for docs/validation.md with each drive's installation offset (the median of quartile - model
+// over the 20-50 deg bins). Asserted: the curve's shape carries over, the quartile - model
+// differences of the 20-50 deg bins (300 observations or more each) within 3 dB of each
+// other; the level does not (docs/validation.md).
+struct DriveCn0 {
+  std::map<int, std::vector<double>> gps_cn0_by_bin;  // 10-degree bins
+};
+
+DriveCn0 GpsCn0ByElevation(const gnss::ObsData& obs,
+                           const gnss::NavData& nav,
+                           const canyon::testing::Trajectory& truth) {
+  DriveCn0 out;
+  const auto preferences = gnss::SignalPreferences::SingleFrequencyDefaults();
+  for (const gnss::ObsEpoch& epoch : obs.epochs) {
+    if (!epoch.IsObservation()) continue;
+    const auto rx = truth.At(epoch.time);
+    if (!rx) continue;
+    for (const gnss::CodeMeasurement& m :
+         gnss::ExtractCodeMeasurements(obs.header, epoch, preferences)) {
+      if (m.sat.constellation != gnss::Constellation::kGps || !m.cn0_dbhz) continue;
+      const auto sat = gnss::SatelliteAtReception(nav, m.sat, epoch.time, m.pseudorange_m, *rx, {});
+      if (!sat) continue;
+      const double el_deg = gnss::AzElFromEcef(*rx, sat->sat.pos_ecef).elevation_rad * kRadToDeg;
+      if (el_deg < 0.0) continue;
+      out.gps_cn0_by_bin[10 * static_cast<int>(el_deg / 10.0)].push_back(*m.cn0_dbhz);
+    }
+  }
+  return out;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+void CheckDrive(const char* name, const DriveCn0& d, const ReceiverModel& model) {
+  std::printf("%s, GPS C/N0 by elevation against %s's open-sky curve:\n"
+              "| elevation | n | median | upper quartile | p90 | model | quartile - model |\n"
+              "|---|---|---|---|---|---|---|\n",
+              name, model.name.c_str());
+  std::vector<double> shape_db;  // quartile - model, 20-50 deg
+  for (const auto& [lo, v] : d.gps_cn0_by_bin) {
+    const double model_dbhz =
+        model.OpenSkyCn0_dbhz(gnss::Constellation::kGps, (lo + 5.0) * kDegToRad);
+    const double q75 = Quantile(v, 0.75);
+    std::printf("| %d-%d | %zu | %.1f | %.1f | %.1f | %.1f | %+.1f |\n", lo, lo + 10, v.size(),
+                Quantile(v, 0.5), q75, Quantile(v, 0.9), model_dbhz, q75 - model_dbhz);
+    if (lo >= 20 && lo < 50) {
+      EXPECT_GE(v.size(), 300u) << name << " " << lo;
+      shape_db.push_back(q75 - model_dbhz);
+    }
+  }
+  ASSERT_EQ(shape_db.size(), 3u) << name;
+  std::sort(shape_db.begin(), shape_db.end());
+  const double spread_db = shape_db.back() - shape_db.front();
+  std::printf("%s: installation offset %+.1f dB (20-50 deg), spread %.1f dB\n", name,
+              shape_db[1], spread_db);
+  EXPECT_LE(spread_db, 3.0) << name;
+}
+
+TEST(ReceiverModelRealData, DriveCn0AgainstTheOpenSkyCurves) {
+  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kKowloonObs);
+  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kBerlinObs);
+  for (const bool kowloon : {true, false}) {
+    const auto obs = gnss::ReadRinexObsFile(
+        SharedDataPath(kowloon ? canyon::testing::kKowloonObs : canyon::testing::kBerlinObs));
+    ASSERT_TRUE(obs.ok());
+    std::vector<std::string> navs;
+    for (const auto& n : kowloon ? canyon::testing::kKowloonNavs : canyon::testing::kBerlinNavs) {
+      navs.push_back(SharedDataPath(n));
+    }
+    const auto nav = gnss::ReadRinexNavFiles(navs);
+    ASSERT_TRUE(nav.ok());
+    const canyon::testing::Trajectory truth =
+        kowloon ? canyon::testing::ReadKowloonTruth(SharedDataPath(canyon::testing::kKowloonTruth))
+                : canyon::testing::ReadBerlinTruth(SharedDataPath(canyon::testing::kBerlinTruth));
+    ASSERT_GT(truth.size(), 100u);
+    CheckDrive(kowloon ? "Kowloon F9P drive" : "Berlin u-blox drive",
+               GpsCn0ByElevation(obs.value, nav.value, truth),
+               *ReceiverModelByName(kowloon ? "ublox-f9p" : "ublox-m8t"));
   }
 }
 
