@@ -212,6 +212,10 @@ const Simulated& Shared() {
   static const Simulated* shared = [] {
     auto* out = new Simulated;
     out->scenario_path = canyon::testing::ScenarioFile("hk-f9p-static.yaml");
+    if (!canyon::testing::SharedDataPresent(kKml) ||
+        !canyon::testing::SharedDataPresent(canyon::testing::kHkTstObs)) {
+      return out;  // the tests skip
+    }
     const auto scenario = canyon::testing::LoadRepositoryScenario("hk-f9p-static.yaml");
     if (!scenario.ok()) return out;
     const auto dir = canyon::testing::MakeTempDir("hk-f9p-realism");
@@ -234,16 +238,24 @@ const Simulated& Shared() {
   return *shared;
 }
 
-TEST(HkF9pRealism, SimulatedReceiverMatchesTheRealOne) {
-  CANYON_REQUIRE_SHARED_DATA(kKml);
-  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
+// Every test of this file: the shared data present, the scenario simulated once, the surveyed
+// point.
+class HkF9pRealism : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    CANYON_REQUIRE_SHARED_DATA(kKml);
+    CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
+    ASSERT_TRUE(Shared().ok) << "the scenario did not simulate or its files did not read back";
+  }
   const Simulated& sim = Shared();
-  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
-  const std::string& scenario_path = sim.scenario_path;
-  // Both files read back from disk and measured with the same scene and navigation data.
   const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
                               canyon::testing::kHkTstTruthLonDeg * kDegToRad,
                               canyon::testing::kHkTstTruthHeightM};
+};
+
+TEST_F(HkF9pRealism, SimulatedReceiverMatchesTheRealOne) {
+  const std::string& scenario_path = sim.scenario_path;
+  // Both files read back from disk and measured with the same scene and navigation data.
   const FileStats r = Measure(sim.real, sim.nav, *sim.scene, rx_geo);
   const FileStats s = Measure(sim.simulated, sim.nav, *sim.scene, rx_geo);
 
@@ -305,14 +317,7 @@ TEST(HkF9pRealism, SimulatedReceiverMatchesTheRealOne) {
 // Issue 16: simulated against real pseudorange residuals after the clock at the real F9P's
 // point, by class and elevation band. Printed (docs/validation.md, "Residuals against the real
 // F9P"), with a CDF figure when CANYON_FIGURES_DIR is set.
-TEST(HkF9pRealism, PseudorangeResidualsByClassAndElevation) {
-  CANYON_REQUIRE_SHARED_DATA(kKml);
-  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
-  const Simulated& sim = Shared();
-  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
-  const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
-                              canyon::testing::kHkTstTruthLonDeg * kDegToRad,
-                              canyon::testing::kHkTstTruthHeightM};
+TEST_F(HkF9pRealism, PseudorangeResidualsByClassAndElevation) {
   const std::vector<Residual> real = ResidualsAfterTheClock(sim.real, sim.nav, *sim.scene, rx_geo);
   const std::vector<Residual> simulated =
       ResidualsAfterTheClock(sim.simulated, sim.nav, *sim.scene, rx_geo);
@@ -376,14 +381,7 @@ TEST(HkF9pRealism, PseudorangeResidualsByClassAndElevation) {
 // the satellites tracked per epoch, real against simulated. Asserted: the bounds the issue sets
 // for a calibrated model, C/N0 medians within 3 dB in every band with at least 100
 // measurements in both files and tracked satellites within 15 %.
-TEST(HkF9pRealism, Cn0ByElevationBandAndTrackedSatellites) {
-  CANYON_REQUIRE_SHARED_DATA(kKml);
-  CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
-  const Simulated& sim = Shared();
-  ASSERT_TRUE(sim.ok) << "the scenario did not simulate or its files did not read back";
-  const gnss::Geodetic rx_geo{canyon::testing::kHkTstTruthLatDeg * kDegToRad,
-                              canyon::testing::kHkTstTruthLonDeg * kDegToRad,
-                              canyon::testing::kHkTstTruthHeightM};
+TEST_F(HkF9pRealism, Cn0ByElevationBandAndTrackedSatellites) {
   gnss::EphemerisSelectionOptions selection;
   selection.require_healthy = false;
   const auto real = canyon::testing::ClassifyByLineOfSight(sim.real, sim.nav, *sim.scene, rx_geo, selection);
