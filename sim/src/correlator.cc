@@ -385,6 +385,20 @@ std::optional<double> NearestRoot(const std::vector<double>& roots, double to) {
   });
 }
 
+// The index of the strongest of the rays `of`, the smallest index among equal amplitudes (the
+// order the caller gave them in); -1 for none.
+int StrongestOf(std::span<const Ray> rays, const std::vector<std::size_t>& of) {
+  int best = -1;
+  for (std::size_t i : of) {
+    if (best < 0 || std::abs(rays[i].amplitude) > std::abs(rays[static_cast<std::size_t>(best)].amplitude) ||
+        (std::abs(rays[i].amplitude) == std::abs(rays[static_cast<std::size_t>(best)].amplitude) &&
+         static_cast<int>(i) < best)) {
+      best = static_cast<int>(i);
+    }
+  }
+  return best;
+}
+
 // follow_acquired_peak = false: every ray used, the root nearest the first ray.
 CombinedSignal CombineAll(std::span<const Ray> rays,
                           const std::vector<std::size_t>& used,
@@ -392,14 +406,10 @@ CombinedSignal CombineAll(std::span<const Ray> rays,
                           const CorrelatorOptions& options) {
   CombinedSignal out;
   out.num_rays_used = static_cast<int>(used.size());
-  double strongest = -1.0;
   for (std::size_t i : used) {
     if (rays[i].kind == RayKind::kDirect) out.direct = true;
-    if (std::abs(rays[i].amplitude) > strongest) {
-      strongest = std::abs(rays[i].amplitude);
-      out.strongest_ray = static_cast<int>(i);
-    }
   }
+  out.strongest_ray = StrongestOf(rays, used);
   const double lambda = signal.wavelength_m();
   Components c;
   c.incoherent = options.combination == RayCombination::kPowerSum;
@@ -503,14 +513,10 @@ CombinedSignal CombineAcquired(std::span<const Ray> rays,
   }
   out.num_rays_out_of_reach = static_cast<int>(kept.size() - followed.size());
   out.num_rays_used = static_cast<int>(followed.size());
-  double strongest = -1.0;
   for (std::size_t i : followed) {
     if (rays[i].kind == RayKind::kDirect) out.direct = true;
-    if (std::abs(rays[i].amplitude) > strongest) {
-      strongest = std::abs(rays[i].amplitude);
-      out.strongest_ray = static_cast<int>(i);
-    }
   }
+  out.strongest_ray = StrongestOf(rays, followed);
   out.first_delay_m = rays[followed.front()].delay_m;
   out.last_delay_m = rays[followed.back()].delay_m;
 

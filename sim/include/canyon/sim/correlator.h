@@ -177,7 +177,8 @@ struct CombinedSignal {
   // beyond the correlator's reach of the acquired peak.
   int num_rays_pruned = 0;
   int num_rays_out_of_reach = 0;
-  // Index (into the rays given) of the strongest ray used; -1 with none.
+  // Index (into the rays given) of the strongest ray used, the first given among equals; -1
+  // with none.
   int strongest_ray = -1;
   // Delay of the first ray used (0 with the direct ray), metres.
   double first_delay_m = 0.0;
