@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -105,15 +106,35 @@ std::string_view ToString(CityPreset preset) {
       return "manhattan";
     case CityPreset::kOpen:
       return "open";
+    case CityPreset::kLod1Stress:
+      return "lod1-stress";
   }
   return "hongkong";
 }
 
 std::optional<CityPreset> CityPresetFromString(std::string_view name) {
-  for (CityPreset p : {CityPreset::kHongKong, CityPreset::kManhattan, CityPreset::kOpen}) {
+  for (CityPreset p : kAllCityPresets) {
     if (name == ToString(p)) return p;
   }
   return std::nullopt;
+}
+
+std::string_view ToString(Lod1Structure kind) {
+  switch (kind) {
+    case Lod1Structure::kBox:
+      return "box";
+    case Lod1Structure::kTieredTower:
+      return "tiered-tower";
+    case Lod1Structure::kTouchingBlocks:
+      return "touching-blocks";
+    case Lod1Structure::kOverlappingBlocks:
+      return "overlapping-blocks";
+    case Lod1Structure::kCourtyard:
+      return "courtyard";
+    case Lod1Structure::kTallBesideLow:
+      return "tall-beside-low";
+  }
+  return "box";
 }
 
 std::string GeneratorOptions::Validate() const {
@@ -133,7 +154,11 @@ std::string GeneratorOptions::Validate() const {
         std::tuple{"block_north_m", block_north_m, false},
         std::tuple{"height_m", height_m, false},
         std::tuple{"scattered_distance_m", scattered_distance_m, true},
-        std::tuple{"scattered_footprint_m", scattered_footprint_m, false}}) {
+        std::tuple{"scattered_footprint_m", scattered_footprint_m, false},
+        std::tuple{"lod1.podium_height_m", lod1.podium_height_m, false},
+        std::tuple{"lod1.tower_height_m", lod1.tower_height_m, false},
+        std::tuple{"lod1.block_height_m", lod1.block_height_m, false},
+        std::tuple{"lod1.courtyard_wing_m", lod1.courtyard_wing_m, false}}) {
     if (std::string e = CheckRange(name, range, zero); !e.empty()) return e;
   }
   if (!(lot_size_m > 0))
@@ -206,6 +231,17 @@ GeneratorOptions GeneratorPreset(CityPreset preset) {
       o.height_m = {3.0, 10.0};
       o.glass_fraction = 0.0;
       break;
+    case CityPreset::kLod1Stress:
+      // 4 x 4 blocks of 2-6 lots: about 50 lots, 80 prisms (docs/citymodels.md).
+      o.size_m = 200.0;
+      o.block_east_m = {40.0, 70.0};
+      o.block_north_m = {40.0, 70.0};
+      o.lot_size_m = 30.0;
+      o.height_m = {10.0, 120.0};
+      o.height_median_m = 40.0;
+      o.height_log_sigma = 0.5;
+      o.lod1.enabled = true;
+      break;
   }
   return o;
 }
@@ -224,6 +260,96 @@ double AreaHeightCap(const GeneratorOptions& o, double min_e, double max_e, doub
   }
   return cap_m;
 }
+
+// The prisms of one LoD1 structure on a footprint (the lot less its setback), from the lot's
+// own stream; names "<name>/<part>". Every length is rounded to the centimetre.
+// `round` counts the passes through the cycle of kinds (it picks the tiered tower's variant).
+void AddLod1Structure(const GeneratorOptions& o, Lod1Structure kind, std::size_t round,
+                      const GeneratedBuilding& lot, std::uint64_t seed,
+                      std::vector<GeneratedBuilding>& out) {
+  Draws d(seed);
+  const double e0 = lot.min_east_m, e1 = lot.max_east_m, n0 = lot.min_north_m,
+               n1 = lot.max_north_m;
+  const double w = e1 - e0, depth = n1 - n0;
+  const auto part = [&](const char* suffix, double min_e, double min_n, double max_e,
+                        double max_n, double height_m) {
+    GeneratedBuilding b = lot;
+    b.name = lot.name + "/" + suffix;
+    b.min_east_m = Cm(min_e);
+    b.min_north_m = Cm(min_n);
+    b.max_east_m = Cm(max_e);
+    b.max_north_m = Cm(max_n);
+    b.height_m = Cm(height_m);
+    b.structure = kind;
+    out.push_back(b);
+    return out.size() - 1;
+  };
+  const Lod1StructureOptions& s = o.lod1;
+  switch (kind) {
+    case Lod1Structure::kBox:
+      out.push_back(lot);
+      return;
+    case Lod1Structure::kTieredTower: {
+      const std::size_t variant = round % 3;
+      const double fw = d.Uniform({0.4, 0.7}), fd = d.Uniform({0.4, 0.7});
+      const double podium_m = d.Uniform(s.podium_height_m), tower_m = d.Uniform(s.tower_height_m);
+      const double inset_e = d.Uniform({0.1, 0.25}) * w, inset_n = d.Uniform({0.1, 0.25}) * depth;
+      if (variant == 0) {  // flush: the tower's west and south walls in the podium's planes
+        part("podium", e0, n0, e1, n1, podium_m);
+        part("tower", e0, n0, e0 + fw * w, n0 + fd * depth, tower_m);
+      } else if (variant == 1) {  // inset: the tower's footprint inside the podium's
+        part("podium", e0, n0, e1, n1, podium_m);
+        part("tower", e0 + inset_e, n0 + inset_n, std::min(e0 + inset_e + fw * w, e1 - inset_e),
+             std::min(n0 + inset_n + fd * depth, n1 - inset_n), tower_m);
+      } else {  // straddling: the podium covers the south part, the tower crosses its north wall
+        const double podium_north = n0 + 0.6 * depth;
+        part("podium", e0, n0, e1, podium_north, podium_m);
+        part("tower", e0 + inset_e, n0 + 0.3 * depth, e1 - inset_e, n1, tower_m);
+      }
+      return;
+    }
+    case Lod1Structure::kTouchingBlocks: {
+      const double split = e0 + d.Uniform({0.35, 0.65}) * w;
+      const double b_depth = d.Uniform({0.5, 0.9}) * depth;
+      const double ha = d.Uniform(s.block_height_m), hb = d.Uniform(s.block_height_m);
+      part("a", e0, n0, split, n1, ha);
+      part("b", split, n0, e1, n0 + b_depth, hb);
+      return;
+    }
+    case Lod1Structure::kOverlappingBlocks: {
+      const double ae = d.Uniform({0.55, 0.7}), an = d.Uniform({0.55, 0.7});
+      const double be = d.Uniform({0.3, 0.45}), bn = d.Uniform({0.3, 0.45});
+      const double ha = d.Uniform(s.block_height_m), hb = d.Uniform(s.block_height_m);
+      part("a", e0, n0, e0 + ae * w, n0 + an * depth, ha);
+      part("b", e0 + be * w, n0 + bn * depth, e1, n1, hb);
+      return;
+    }
+    case Lod1Structure::kCourtyard: {
+      const double wing_m = std::min(d.Uniform(s.courtyard_wing_m), 0.3 * std::min(w, depth));
+      const double h = d.Uniform(s.block_height_m);
+      GeneratedBuilding& ring = out[part("ring", e0, n0, e1, n1, h)];
+      ring.has_yard = true;
+      ring.yard_min_east_m = Cm(e0 + wing_m);
+      ring.yard_min_north_m = Cm(n0 + wing_m);
+      ring.yard_max_east_m = Cm(e1 - wing_m);
+      ring.yard_max_north_m = Cm(n1 - wing_m);
+      return;
+    }
+    case Lod1Structure::kTallBesideLow: {
+      const double split = e0 + d.Uniform({0.35, 0.55}) * w;
+      const double low_depth = d.Uniform({0.6, 1.0}) * depth;
+      const double tower_m = d.Uniform(s.tower_height_m), low_m = d.Uniform(s.podium_height_m);
+      part("tower", e0, n0, split, n1, tower_m);
+      part("low", split, n0, e1, n0 + low_depth, low_m);
+      return;
+    }
+  }
+}
+
+constexpr Lod1Structure kLod1Cycle[] = {
+    Lod1Structure::kTieredTower,       Lod1Structure::kTouchingBlocks,
+    Lod1Structure::kOverlappingBlocks, Lod1Structure::kCourtyard,
+    Lod1Structure::kTallBesideLow,     Lod1Structure::kBox};
 
 }  // namespace
 
@@ -259,11 +385,14 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
         }
       }
     }
+    std::size_t num_structures = 0;
     for (const Lot& lot : lots) {
       const double u_empty = d.Uniform01();
       const std::uint64_t height_seed = d.Raw();
       const double u_facade = d.Uniform01();
-      d.Raw();  // spare, so that a later use does not shift the lots after it
+      // The seed of the lot's LoD1 structure (a spare draw without lod1, so that using it does
+      // not shift the lots after it).
+      const std::uint64_t structure_seed = d.Raw();
       const bool small =
           lot.e.end - lot.e.begin < o.min_lot_m || lot.n.end - lot.n.begin < o.min_lot_m;
       if (u_empty < o.empty_lot_fraction || small) continue;
@@ -277,8 +406,21 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
       if (cap_m <= 0) continue;
       b.height_m = std::min(DrawHeight(o, height_seed), cap_m);
       b.facade = u_facade < o.glass_fraction ? Material::kGlass : Material::kConcrete;
-      b.name = Name(layout.buildings.size() + 1);
-      layout.buildings.push_back(std::move(b));
+      if (!o.lod1.enabled) {
+        b.name = Name(layout.buildings.size() + 1);
+        layout.buildings.push_back(std::move(b));
+        continue;
+      }
+      // Structures are numbered by lot, their prisms named after the structure. The open
+      // areas' cap applies to every prism.
+      b.name = Name(++num_structures);
+      const std::size_t first = layout.buildings.size();
+      const std::size_t cycle = std::size(kLod1Cycle);
+      AddLod1Structure(o, kLod1Cycle[(num_structures - 1) % cycle], (num_structures - 1) / cycle,
+                       b, structure_seed, layout.buildings);
+      for (std::size_t k = first; k < layout.buildings.size(); ++k) {
+        layout.buildings[k].height_m = std::min(layout.buildings[k].height_m, cap_m);
+      }
     }
   }
   for (int k = 0; k < o.scattered_buildings; ++k) {
@@ -303,6 +445,45 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
   return layout;
 }
 
+namespace {
+
+// A courtyard building: the outer ring 0..3 (ground) and 4..7 (roof), the yard's ring 8..11 and
+// 12..15, each counter-clockwise seen from above from the south-west corner. Outer walls face
+// out, the yard's walls face the yard, and the roof and floor are four trapezoids each.
+void AddRing(const GeneratedBuilding& b, std::int32_t id, CityMesh& mesh) {
+  const int base = static_cast<int>(mesh.vertices_enu.size());
+  const double oe[4] = {b.min_east_m, b.max_east_m, b.max_east_m, b.min_east_m};
+  const double on[4] = {b.min_north_m, b.min_north_m, b.max_north_m, b.max_north_m};
+  const double ie[4] = {b.yard_min_east_m, b.yard_max_east_m, b.yard_max_east_m,
+                        b.yard_min_east_m};
+  const double in[4] = {b.yard_min_north_m, b.yard_min_north_m, b.yard_max_north_m,
+                        b.yard_max_north_m};
+  for (const auto* ring : {&oe, &ie}) {
+    const double* n = ring == &oe ? on : in;
+    for (const double up : {0.0, b.height_m}) {
+      for (int k = 0; k < 4; ++k) mesh.vertices_enu.emplace_back((*ring)[k], n[k], up);
+    }
+  }
+  const auto add = [&](int a, int c, int d, Material m) {
+    mesh.triangles.emplace_back(base + a, base + c, base + d);
+    mesh.triangle_building.push_back(id);
+    mesh.triangle_material.push_back(m);
+  };
+  for (int k = 0; k < 4; ++k) {
+    const int j = (k + 1) % 4;
+    add(k, j, 4 + j, b.facade);  // outer wall, out of the counter-clockwise outline
+    add(k, 4 + j, 4 + k, b.facade);
+    add(8 + j, 8 + k, 12 + k, b.facade);  // the yard's wall, reversed: into the yard
+    add(8 + j, 12 + k, 12 + j, b.facade);
+    add(4 + k, 4 + j, 12 + j, Material::kConcrete);  // roof trapezoid, up
+    add(4 + k, 12 + j, 12 + k, Material::kConcrete);
+    add(k, 8 + j, j, Material::kConcrete);  // floor trapezoid, down
+    add(k, 8 + k, 8 + j, Material::kConcrete);
+  }
+}
+
+}  // namespace
+
 CityMesh MeshFromLayout(const CityLayout& layout, const gnss::Geodetic& origin) {
   CityMesh mesh;
   mesh.origin = origin;
@@ -310,6 +491,10 @@ CityMesh MeshFromLayout(const CityLayout& layout, const gnss::Geodetic& origin) 
   mesh.triangles.reserve(layout.buildings.size() * 12);
   for (const GeneratedBuilding& b : layout.buildings) {
     const std::int32_t id = mesh.AddBuilding(b.name);
+    if (b.has_yard) {
+      AddRing(b, id, mesh);
+      continue;
+    }
     const int base = static_cast<int>(mesh.vertices_enu.size());
     // Corners counter-clockwise seen from above: 0..3 on the ground, 4..7 on the roof.
     const double e[4] = {b.min_east_m, b.max_east_m, b.max_east_m, b.min_east_m};

@@ -1,7 +1,10 @@
 #include "canyon/citymodels/generator.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -12,11 +15,12 @@ namespace canyon::citymodels {
 namespace {
 
 TEST(Generator, PresetNames) {
-  for (CityPreset p : {CityPreset::kHongKong, CityPreset::kManhattan, CityPreset::kOpen}) {
+  for (CityPreset p : kAllCityPresets) {
     EXPECT_EQ(CityPresetFromString(ToString(p)), p);
     EXPECT_EQ(GeneratorPreset(p).Validate(), "");
   }
   EXPECT_EQ(CityPresetFromString("tokyo"), std::nullopt);
+  EXPECT_EQ(CityPresetFromString("lod1-stress"), CityPreset::kLod1Stress);
 }
 
 TEST(Generator, SameSeedSameCityDifferentSeedDifferentCity) {
@@ -165,6 +169,164 @@ TEST(Generator, MeshOfBoxesFacingOut) {
     EXPECT_EQ(m.triangle_material[t],
               t - 12 * glass_building < 8 ? Material::kGlass : Material::kConcrete);
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The lod1-stress preset
+
+double Overlap(double a0, double a1, double b0, double b1) {
+  return std::max(0.0, std::min(a1, b1) - std::max(a0, b0));
+}
+double FootprintOverlap_m2(const GeneratedBuilding& a, const GeneratedBuilding& b) {
+  return Overlap(a.min_east_m, a.max_east_m, b.min_east_m, b.max_east_m) *
+         Overlap(a.min_north_m, a.max_north_m, b.min_north_m, b.max_north_m);
+}
+bool Inside(const GeneratedBuilding& in, const GeneratedBuilding& out) {
+  return in.min_east_m >= out.min_east_m && in.max_east_m <= out.max_east_m &&
+         in.min_north_m >= out.min_north_m && in.max_north_m <= out.max_north_m;
+}
+
+TEST(Generator, Lod1StressHasEveryStructure) {
+  const GeneratorOptions o = GeneratorPreset(CityPreset::kLod1Stress);
+  const CityLayout l = GenerateLayout(o);
+  // Tens of structures, small enough for fast tests.
+  EXPECT_GT(l.buildings.size(), 40u);
+  EXPECT_LT(l.buildings.size(), 150u);
+  std::map<Lod1Structure, int> structures;
+  int flush = 0, inset = 0, straddling = 0, shared_walls = 0, overlaps = 0, yards = 0;
+  for (std::size_t i = 0; i < l.buildings.size(); ++i) {
+    const GeneratedBuilding& a = l.buildings[i];
+    EXPECT_GT(a.height_m, 0.0) << a.name;
+    EXPECT_LT(a.min_east_m, a.max_east_m);
+    EXPECT_LT(a.min_north_m, a.max_north_m);
+    const std::string base = a.name.substr(0, a.name.find('/'));
+    const bool first_part = i == 0 || l.buildings[i - 1].name.substr(0, base.size()) != base;
+    if (first_part) ++structures[a.structure];
+    if (a.has_yard) {
+      ++yards;
+      EXPECT_GT(a.yard_min_east_m, a.min_east_m);
+      EXPECT_LT(a.yard_max_east_m, a.max_east_m);
+      EXPECT_GT(a.yard_min_north_m, a.min_north_m);
+      EXPECT_LT(a.yard_max_north_m, a.max_north_m);
+    }
+    if (i + 1 == l.buildings.size() || a.name.find('/') == std::string::npos) continue;
+    const GeneratedBuilding& b = l.buildings[i + 1];
+    if (b.name.substr(0, base.size() + 1) != base + "/") continue;
+    // a and b are the two prisms of one structure.
+    switch (a.structure) {
+      case Lod1Structure::kTieredTower:
+        EXPECT_EQ(a.name, base + "/podium");
+        EXPECT_GE(a.height_m, 5.0);
+        EXPECT_LE(a.height_m, 10.0);
+        EXPECT_GE(b.height_m, 200.0);
+        EXPECT_GT(FootprintOverlap_m2(a, b), 0.0) << b.name;
+        if (b.min_east_m == a.min_east_m && b.min_north_m == a.min_north_m) ++flush;
+        if (Inside(b, a) && b.min_east_m > a.min_east_m) ++inset;
+        if (b.max_north_m > a.max_north_m) ++straddling;
+        break;
+      case Lod1Structure::kTouchingBlocks:
+      case Lod1Structure::kTallBesideLow:
+        // The shared wall plane east = const, the south fronts in one plane.
+        EXPECT_EQ(a.max_east_m, b.min_east_m) << b.name;
+        EXPECT_EQ(a.min_north_m, b.min_north_m) << b.name;
+        EXPECT_EQ(FootprintOverlap_m2(a, b), 0.0);
+        ++shared_walls;
+        if (a.structure == Lod1Structure::kTallBesideLow) {
+          EXPECT_GE(a.height_m, 200.0);
+          EXPECT_LE(b.height_m, 10.0);
+        }
+        break;
+      case Lod1Structure::kOverlappingBlocks:
+        EXPECT_GT(FootprintOverlap_m2(a, b), 1.0) << b.name;
+        EXPECT_FALSE(Inside(a, b) || Inside(b, a));
+        ++overlaps;
+        break;
+      default:
+        ADD_FAILURE() << "two prisms in a one-prism structure: " << a.name;
+    }
+  }
+  for (const Lod1Structure k :
+       {Lod1Structure::kBox, Lod1Structure::kTieredTower, Lod1Structure::kTouchingBlocks,
+        Lod1Structure::kOverlappingBlocks, Lod1Structure::kCourtyard,
+        Lod1Structure::kTallBesideLow}) {
+    EXPECT_GE(structures[k], 2) << ToString(k);
+  }
+  EXPECT_GE(flush, 1);
+  EXPECT_GE(inset, 1);
+  EXPECT_GE(straddling, 1);
+  EXPECT_GE(shared_walls, 4);
+  EXPECT_GE(overlaps, 2);
+  EXPECT_GE(yards, 2);
+}
+
+TEST(Generator, Lod1KeepsTheStreetGridAndIsDeterministic) {
+  GeneratorOptions o = GeneratorPreset(CityPreset::kLod1Stress);
+  const CityLayout a = GenerateLayout(o), b = GenerateLayout(o);
+  ASSERT_EQ(a.buildings.size(), b.buildings.size());
+  for (std::size_t i = 0; i < a.buildings.size(); ++i) {
+    EXPECT_EQ(a.buildings[i].name, b.buildings[i].name);
+    EXPECT_EQ(a.buildings[i].min_east_m, b.buildings[i].min_east_m);
+    EXPECT_EQ(a.buildings[i].height_m, b.buildings[i].height_m);
+  }
+  // The same options without lod1: the same streets, one box per lot the structures stand on.
+  o.lod1.enabled = false;
+  const CityLayout plain = GenerateLayout(o);
+  ASSERT_EQ(plain.streets.size(), a.streets.size());
+  for (std::size_t i = 0; i < a.streets.size(); ++i) {
+    EXPECT_EQ(plain.streets[i].center_m, a.streets[i].center_m);
+    EXPECT_EQ(plain.streets[i].width_m, a.streets[i].width_m);
+  }
+  for (const GeneratedBuilding& s : a.buildings) {
+    bool on_a_lot = false;
+    for (const GeneratedBuilding& lot : plain.buildings) on_a_lot = on_a_lot || Inside(s, lot);
+    EXPECT_TRUE(on_a_lot) << s.name;
+  }
+  o.lod1.enabled = true;
+  o.seed = 2;
+  EXPECT_NE(GenerateLayout(o).buildings[0].max_east_m + GenerateLayout(o).buildings[1].height_m,
+            a.buildings[0].max_east_m + a.buildings[1].height_m);
+  o.lod1.tower_height_m = {300.0, 200.0};
+  EXPECT_EQ(o.Validate(),
+            "GeneratorOptions::lod1.tower_height_m = [300, 200], min must be > 0 and <= max");
+}
+
+// Every prism of the stress city is a closed solid: each directed edge of a building's triangles
+// is matched by its reverse in the same building, and its volume (divergence theorem: the sum
+// of a . (b x c) / 6 over the outward-wound triangles) is the footprint (less the yard) times
+// the height.
+TEST(Generator, Lod1PrismsAreClosedSolids) {
+  const GeneratorOptions o = GeneratorPreset(CityPreset::kLod1Stress);
+  const CityLayout l = GenerateLayout(o);
+  const CityMesh m = MeshFromLayout(l, o.origin);
+  EXPECT_EQ(m.Validate(), "");
+  ASSERT_EQ(m.NumBuildings(), l.buildings.size());
+  std::vector<double> volume_m3(l.buildings.size(), 0.0);
+  std::vector<std::map<std::pair<std::array<double, 3>, std::array<double, 3>>, int>> edges(
+      l.buildings.size());
+  const auto key = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+  for (std::size_t t = 0; t < m.NumTriangles(); ++t) {
+    const auto b = static_cast<std::size_t>(m.triangle_building[t]);
+    const Eigen::Vector3d p[3] = {testing::Corner(m, t, 0), testing::Corner(m, t, 1),
+                                  testing::Corner(m, t, 2)};
+    volume_m3[b] += p[0].dot(p[1].cross(p[2])) / 6.0;
+    for (int k = 0; k < 3; ++k) {
+      ++edges[b][{key(p[k]), key(p[(k + 1) % 3])}];
+      --edges[b][{key(p[(k + 1) % 3]), key(p[k])}];
+    }
+  }
+  int rings = 0;
+  for (std::size_t b = 0; b < l.buildings.size(); ++b) {
+    const GeneratedBuilding& g = l.buildings[b];
+    double area_m2 = (g.max_east_m - g.min_east_m) * (g.max_north_m - g.min_north_m);
+    if (g.has_yard) {
+      ++rings;
+      area_m2 -= (g.yard_max_east_m - g.yard_min_east_m) * (g.yard_max_north_m - g.yard_min_north_m);
+      EXPECT_EQ(testing::UpFacingArea(m, static_cast<std::int32_t>(b)) > area_m2 - 1e-6, true);
+    }
+    EXPECT_NEAR(volume_m3[b], area_m2 * g.height_m, 1e-6 * area_m2 * g.height_m) << g.name;
+    for (const auto& [edge, count] : edges[b]) ASSERT_EQ(count, 0) << g.name;
+  }
+  EXPECT_GE(rings, 2);
 }
 
 TEST(Generator, OpenAreasClearTheirBuildingsAndLeaveTheRest) {

@@ -28,9 +28,17 @@ enum class CityPreset {
   kHongKong,   // narrow streets (10-20 m), small blocks, dense 40-150 m towers
   kManhattan,  // regular grid: 30 m avenues, 20 m streets, 250 x 80 m blocks, 20-250 m
   kOpen,       // no street grid; a few low buildings far from the origin
+  // A small (200 m) street grid whose lots hold the structures of real LoD1 exports
+  // (GeneratorOptions::lod1): tiers of one building as overlapping prisms, touching blocks with
+  // coplanar shared walls, overlapping blocks, courtyards, 200+ m towers beside 5-10 m podiums.
+  kLod1Stress,
 };
-std::string_view ToString(CityPreset preset);  // "hongkong", "manhattan", "open"
+// "hongkong", "manhattan", "open", "lod1-stress"
+std::string_view ToString(CityPreset preset);
 std::optional<CityPreset> CityPresetFromString(std::string_view name);
+// Every preset, in the order of the enum.
+inline constexpr CityPreset kAllCityPresets[] = {CityPreset::kHongKong, CityPreset::kManhattan,
+                                                 CityPreset::kOpen, CityPreset::kLod1Stress};
 
 // A closed interval [min, max] to draw from uniformly (min == max: that value).
 struct Range {
@@ -41,6 +49,31 @@ struct Range {
 enum class HeightDistribution {
   kUniform,    // uniform in height_m
   kLogNormal,  // exp(N(log(height_median_m), height_log_sigma^2)), redrawn until in height_m
+};
+
+// What a lot of the street grid holds when GeneratorOptions::lod1 is enabled: the structures
+// that real LoD1 exports are made of, each one or two closed prisms (docs/citymodels.md,
+// "Stress cities"). Lots take the kinds in this order, cycling, so every city of a few lots has
+// each of them.
+enum class Lod1Structure {
+  kBox,                // one box, its height from GeneratorOptions::height_m as without lod1
+  kTieredTower,        // a podium over the whole lot and a tower prism that overlaps it, both
+                       // from the ground: flush with the podium's south-west corner (two wall
+                       // planes shared), inset in it, or straddling its north wall (the three
+                       // in turn)
+  kTouchingBlocks,     // two boxes side by side: a shared wall plane, coplanar south fronts
+  kOverlappingBlocks,  // two boxes whose footprints overlap at a corner
+  kCourtyard,          // a ring building around an open yard
+  kTallBesideLow,      // a tower_height_m tower touching a podium_height_m podium, fronts coplanar
+};
+std::string_view ToString(Lod1Structure kind);  // "box", "tiered-tower", ...
+
+struct Lod1StructureOptions {
+  bool enabled = false;
+  Range podium_height_m{5.0, 10.0};
+  Range tower_height_m{200.0, 260.0};
+  Range block_height_m{15.0, 60.0};  // touching, overlapping and courtyard blocks
+  Range courtyard_wing_m{6.0, 9.0};  // depth of a courtyard ring's wings (at most 30 % of the lot)
 };
 
 struct GeneratorOptions {
@@ -72,6 +105,11 @@ struct GeneratorOptions {
   // Fraction of buildings with glass facades (the others concrete); roofs are concrete.
   double glass_fraction = 0.5;
 
+  // LoD1 structures on the lots instead of one box each. Every lot still takes its four draws
+  // from the main stream (the fourth, spare before, seeds the lot's structure stream), so the
+  // street grid and the empty lots are those of the same options without lod1.
+  Lod1StructureOptions lod1;
+
   // Open areas (parks, plazas, a waterfront) and low-rise districts: every lot and scattered
   // building whose footprint comes within radius_m of the centre is left out (max_height_m =
   // 0) or kept no taller than max_height_m (a low-rise district). Where areas overlap the
@@ -99,12 +137,18 @@ struct GeneratorOptions {
 // Times Square for manhattan); change the seed, size or origin afterwards.
 GeneratorOptions GeneratorPreset(CityPreset preset);
 
-// A generated building: an axis-aligned box in ENU, from the ground (up = 0) to height_m.
+// A generated building: an axis-aligned box in ENU, from the ground (up = 0) to height_m, or,
+// with a yard, a rectangular ring around the yard (a courtyard building).
 struct GeneratedBuilding {
-  std::string name;
+  std::string name;  // "b0012"; the prisms of a LoD1 structure "b0012/podium", "b0012/tower", ...
   double min_east_m = 0.0, min_north_m = 0.0, max_east_m = 0.0, max_north_m = 0.0;
   double height_m = 0.0;
   Material facade = Material::kConcrete;
+  Lod1Structure structure = Lod1Structure::kBox;  // of the structure the prism belongs to
+  // The open yard, strictly inside the footprint, when has_yard.
+  bool has_yard = false;
+  double yard_min_east_m = 0.0, yard_min_north_m = 0.0, yard_max_east_m = 0.0,
+         yard_max_north_m = 0.0;
 };
 
 // A street of the grid: its centre line and width.
@@ -122,7 +166,8 @@ struct CityLayout {
 // The layout alone (asserts that options.Validate() is "").
 CityLayout GenerateLayout(const GeneratorOptions& options);
 // Boxes of a layout as a mesh: per building 8 vertices and 12 triangles (walls facing out with
-// the facade material, roof and floor concrete).
+// the facade material, roof and floor concrete); a ring 16 vertices and 32 triangles (the yard's
+// walls facing the yard). Every prism is a closed, consistently wound solid of its own.
 CityMesh MeshFromLayout(const CityLayout& layout, const gnss::Geodetic& origin);
 // MeshFromLayout(GenerateLayout(options), options.origin).
 CityMesh GenerateCity(const GeneratorOptions& options);
