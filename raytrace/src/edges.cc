@@ -4,6 +4,8 @@
 #include <cassert>
 #include <cmath>
 #include <numeric>
+#include <optional>
+#include <utility>
 #include <unordered_map>
 
 #include <Eigen/Geometry>
@@ -51,7 +53,167 @@ std::string EdgeOptions::Validate() const {
     return "EdgeOptions::min_triangle_area_m2 = " + std::to_string(min_triangle_area_m2) +
            ", must be >= 0";
   }
+  if (!(exterior_probe_m > 0.0 && exterior_probe_m <= 10.0)) {
+    return "EdgeOptions::exterior_probe_m = " + std::to_string(exterior_probe_m) +
+           ", must be in (0, 10]";
+  }
+  if (!(exterior_sample_m >= 0.01 && exterior_sample_m <= 100.0)) {
+    return "EdgeOptions::exterior_sample_m = " + std::to_string(exterior_sample_m) +
+           ", must be in [0.01, 100]";
+  }
   return "";
+}
+
+namespace {
+
+// The bounding spheres of the edges, their lengths and directions, in a deterministic order.
+void Finish(EdgeSet& set) {
+  // A deterministic order (hash-map iteration is not): by start point, then end point.
+  std::sort(set.edges.begin(), set.edges.end(), [](const Edge& p, const Edge& q) {
+    for (int k = 0; k < 3; ++k) {
+      if (p.start_enu[k] != q.start_enu[k]) return p.start_enu[k] < q.start_enu[k];
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (p.end_enu[k] != q.end_enu[k]) return p.end_enu[k] < q.end_enu[k];
+    }
+    return p.face_triangle < q.face_triangle;
+  });
+  set.bounding_spheres.clear();
+  set.bounding_spheres.reserve(set.edges.size());
+  for (Edge& e : set.edges) {
+    e.length_m = (e.end_enu - e.start_enu).norm();
+    e.direction_enu = (e.end_enu - e.start_enu) / e.length_m;
+    set.bounding_spheres.emplace_back(0.5 * (e.start_enu.x() + e.end_enu.x()),
+                                      0.5 * (e.start_enu.y() + e.end_enu.y()),
+                                      0.5 * (e.start_enu.z() + e.end_enu.z()),
+                                      0.5 * e.length_m);
+  }
+}
+
+// Whether the air around the point `u` metres along `edge` is the wedge's exterior (see
+// EdgeOptions::remove_buried). The probes leave p = Q + 1 mm * bisector, in front of both faces
+// of the convex wedge; directions cos(t) t0 + sin(t) n0 with t a fraction of the exterior angle
+// from face 0 (through the air, towards n0) stay in the exterior sector.
+class ExteriorProbe {
+ public:
+  ExteriorProbe(const Scene& scene, const EdgeOptions& options)
+      : scene_(scene), options_(options) {}
+
+  bool Exterior(const Edge& edge, double u) const {
+    const Eigen::Vector3d q = edge.start_enu + u * (edge.end_enu - edge.start_enu).normalized();
+    const Eigen::Vector3d bisector =
+        (edge.face_normal_enu[0] + edge.face_normal_enu[1]).normalized();
+    const Eigen::Vector3d p = q + 1e-3 * bisector;
+    const Eigen::Vector3d& t0 = edge.face_tangent_enu[0];
+    const Eigen::Vector3d& n0 = edge.face_normal_enu[0];
+    constexpr double kFractions[5] = {0.1, 0.3, 0.5, 0.7, 0.9};
+    Ray rays[5];
+    for (int k = 0; k < 5; ++k) {
+      const double t = kFractions[k] * edge.exterior_angle_rad;
+      rays[k].origin_enu = p;
+      rays[k].direction_enu = std::cos(t) * t0 + std::sin(t) * n0;
+      rays[k].t_far = options_.exterior_probe_m;
+    }
+    std::uint8_t occluded[5] = {0, 0, 0, 0, 0};
+    scene_.OccludedBatch(rays, occluded);
+    for (const std::uint8_t o : occluded) {
+      if (o != 0) return false;  // another surface within reach of the edge
+    }
+    // Inside another solid: the first surface met along the bisector and the directions at
+    // 0.3 and 0.7 of the sector is seen from behind (outward winding, as the wedges assume).
+    const citymodels::CityMesh& mesh = scene_.mesh();
+    for (const Eigen::Vector3d& direction :
+         {bisector, rays[1].direction_enu, rays[3].direction_enu}) {
+      Ray ray;
+      ray.origin_enu = p;
+      ray.direction_enu = direction;
+      const std::optional<Hit> hit = scene_.Intersect(ray);
+      if (!hit) return true;
+      const Eigen::Vector3d& a = internal::Corner(mesh, hit->triangle, 0);
+      const Eigen::Vector3d normal = (internal::Corner(mesh, hit->triangle, 1) - a)
+                                         .cross(internal::Corner(mesh, hit->triangle, 2) - a);
+      if (!(normal.dot(direction) > 0.0)) return true;  // a front face: outside
+    }
+    return false;
+  }
+
+ private:
+  const Scene& scene_;
+  const EdgeOptions& options_;
+};
+
+// The exterior parts of `edge`, as [begin, end] distances along it (m).
+std::vector<std::pair<double, double>> ExteriorParts(const ExteriorProbe& probe,
+                                                     const Edge& edge,
+                                                     double sample_m) {
+  const double length_m = (edge.end_enu - edge.start_enu).norm();
+  const int n = std::max(2, static_cast<int>(std::ceil(length_m / sample_m)));
+  // Samples at the middles of n cells.
+  std::vector<char> exterior(static_cast<std::size_t>(n));
+  const auto at = [&](int k) { return length_m * (k + 0.5) / n; };
+  bool all = true;
+  for (int k = 0; k < n; ++k) {
+    exterior[static_cast<std::size_t>(k)] = probe.Exterior(edge, at(k)) ? 1 : 0;
+    all = all && exterior[static_cast<std::size_t>(k)] != 0;
+  }
+  if (all) return {{0.0, length_m}};
+  // The boundary between samples a (exterior == good) and b, by bisection.
+  const auto boundary = [&](double a, double b, bool good) {
+    for (int i = 0; i < 10; ++i) {
+      const double m = 0.5 * (a + b);
+      (probe.Exterior(edge, m) == good ? a : b) = m;
+    }
+    return 0.5 * (a + b);
+  };
+  std::vector<std::pair<double, double>> parts;
+  for (int k = 0; k < n;) {
+    if (exterior[static_cast<std::size_t>(k)] == 0) {
+      ++k;
+      continue;
+    }
+    int last = k;
+    while (last + 1 < n && exterior[static_cast<std::size_t>(last + 1)] != 0) ++last;
+    const double begin = k == 0 ? 0.0 : boundary(at(k), at(k - 1), true);
+    const double end = last == n - 1 ? length_m : boundary(at(last), at(last + 1), true);
+    if (end - begin > 1e-3) parts.emplace_back(begin, end);
+    k = last + 1;
+  }
+  return parts;
+}
+
+}  // namespace
+
+EdgeSet EdgeSet::Build(const Scene& scene, const EdgeOptions& options) {
+  assert(options.Validate().empty());
+  EdgeSet set = Build(scene.mesh(), options);
+  if (!options.remove_buried) return set;
+  const ExteriorProbe probe(scene, options);
+  std::vector<Edge> kept;
+  kept.reserve(set.edges.size());
+  for (const Edge& edge : set.edges) {
+    if (edge.open) {  // a half-plane has no exterior sector to probe
+      kept.push_back(edge);
+      continue;
+    }
+    const auto parts = ExteriorParts(probe, edge, options.exterior_sample_m);
+    if (parts.size() == 1 && parts[0].first == 0.0 && parts[0].second == edge.length_m) {
+      kept.push_back(edge);
+      continue;
+    }
+    double kept_m = 0.0;
+    for (const auto& [begin, end] : parts) {
+      Edge piece = edge;
+      piece.start_enu = edge.start_enu + begin * edge.direction_enu;
+      piece.end_enu = edge.start_enu + end * edge.direction_enu;
+      kept.push_back(piece);
+      kept_m += end - begin;
+    }
+    set.buried_length_m += edge.length_m - kept_m;
+    ++(parts.empty() ? set.num_buried_removed : set.num_buried_cut);
+  }
+  set.edges = std::move(kept);
+  Finish(set);
+  return set;
 }
 
 EdgeSet EdgeSet::Build(const citymodels::CityMesh& mesh, const EdgeOptions& options) {
@@ -186,25 +348,7 @@ EdgeSet EdgeSet::Build(const citymodels::CityMesh& mesh, const EdgeOptions& opti
       if (u > (merged.end_enu - r.start_enu).dot(dir)) merged.end_enu = r.start_enu + u * dir;
     }
   }
-  // A deterministic order (hash-map iteration is not): by start point, then end point.
-  std::sort(set.edges.begin(), set.edges.end(), [](const Edge& p, const Edge& q) {
-    for (int k = 0; k < 3; ++k) {
-      if (p.start_enu[k] != q.start_enu[k]) return p.start_enu[k] < q.start_enu[k];
-    }
-    for (int k = 0; k < 3; ++k) {
-      if (p.end_enu[k] != q.end_enu[k]) return p.end_enu[k] < q.end_enu[k];
-    }
-    return p.face_triangle < q.face_triangle;
-  });
-  set.bounding_spheres.reserve(set.edges.size());
-  for (Edge& e : set.edges) {
-    e.length_m = (e.end_enu - e.start_enu).norm();
-    e.direction_enu = (e.end_enu - e.start_enu) / e.length_m;
-    set.bounding_spheres.emplace_back(0.5 * (e.start_enu.x() + e.end_enu.x()),
-                                      0.5 * (e.start_enu.y() + e.end_enu.y()),
-                                      0.5 * (e.start_enu.z() + e.end_enu.z()),
-                                      0.5 * e.length_m);
-  }
+  Finish(set);
   return set;
 }
 

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "canyon/gnss/constants.h"
 #include "propagation_test_meshes.h"
+#include "test_meshes.h"
 
 namespace canyon::raytrace {
 namespace {
@@ -172,6 +175,137 @@ TEST(Edges, OptionsValidate) {
   EdgeOptions bad;
   bad.min_normal_turn_rad = -1.0;
   EXPECT_EQ(bad.Validate(), "EdgeOptions::min_normal_turn_rad = -1.000000, must be in [0, pi)");
+  bad = EdgeOptions{};
+  bad.exterior_probe_m = 0.0;
+  EXPECT_EQ(bad.Validate(), "EdgeOptions::exterior_probe_m = 0.000000, must be in (0, 10]");
+  bad = EdgeOptions{};
+  bad.exterior_sample_m = std::nan("");
+  EXPECT_EQ(bad.Validate(), "EdgeOptions::exterior_sample_m = nan, must be in [0.01, 100]");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Edges among several solids (issue 16): the structures of real LoD1 exports, each prism a
+// closed box of its own. EdgeSet::Build(mesh) knows one solid at a time and keeps every wedge
+// of every box; EdgeSet::Build(scene) keeps only the parts whose exterior is air.
+
+// The parts of the set's edges on the line through `point` along the axis `axis` (0 = east,
+// 1 = north, 2 = up), as sorted [min, max] coordinates along that axis.
+std::vector<std::pair<double, double>> OnLine(const EdgeSet& set, const Vector3d& point,
+                                              int axis) {
+  std::vector<std::pair<double, double>> parts;
+  for (const Edge& e : set.edges) {
+    if (!(std::abs(std::abs(e.direction_enu[axis]) - 1.0) < 1e-9)) continue;
+    Vector3d off = e.start_enu - point;
+    off[axis] = 0.0;
+    if (!(off.norm() < 1e-6)) continue;
+    parts.emplace_back(std::min(e.start_enu[axis], e.end_enu[axis]),
+                       std::max(e.start_enu[axis], e.end_enu[axis]));
+  }
+  std::sort(parts.begin(), parts.end());
+  return parts;
+}
+
+// One part [lo, hi] to a millimetre (the bisection's resolution is 1 m / 1024).
+void ExpectOnePart(const std::vector<std::pair<double, double>>& parts, double lo, double hi,
+                   const char* what) {
+  ASSERT_EQ(parts.size(), 1u) << what;
+  EXPECT_NEAR(parts[0].first, lo, 1e-3) << what;
+  EXPECT_NEAR(parts[0].second, hi, 1e-3) << what;
+}
+
+TEST(EdgesAmongSolids, SeparateBoxesKeepEveryEdge) {
+  const CityMesh mesh = testing::BoxCity(3, 3, 20.0, 12.0, -40.0, -40.0);
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet plain = EdgeSet::Build(mesh);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  ASSERT_EQ(set.edges.size(), plain.edges.size());
+  for (std::size_t i = 0; i < set.edges.size(); ++i) {
+    EXPECT_EQ(set.edges[i].start_enu, plain.edges[i].start_enu);
+    EXPECT_EQ(set.edges[i].end_enu, plain.edges[i].end_enu);
+  }
+  EXPECT_EQ(set.num_buried_removed + set.num_buried_cut, 0u);
+  EXPECT_EQ(set.buried_length_m, 0.0);
+}
+
+// A tower flush with its podium's south-west corner, both from the ground: the tower's south
+// and west walls are in the planes of the podium's. Below the podium's roof the tower's
+// south-east and north-west corners are no edge (the walls continue flat), and the podium's
+// roof edges along the tower's walls are none either; the shared south-west corner is a real
+// corner all the way up.
+TEST(EdgesAmongSolids, TowerFlushWithItsPodium) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(40, 30, 8), "podium");
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(20, 15, 200), "tower");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet plain = EdgeSet::Build(mesh);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  // Without the other solid: the whole corner and the whole roof edge.
+  ExpectOnePart(OnLine(plain, Vector3d(20, 0, 0), 2), 0.0, 200.0, "SE corner, mesh only");
+  ExpectOnePart(OnLine(plain, Vector3d(0, 0, 8), 0), 0.0, 40.0, "podium south roof edge");
+  // With it:
+  ExpectOnePart(OnLine(set, Vector3d(20, 0, 0), 2), 8.0, 200.0, "tower SE corner");
+  ExpectOnePart(OnLine(set, Vector3d(0, 15, 0), 2), 8.0, 200.0, "tower NW corner");
+  ExpectOnePart(OnLine(set, Vector3d(0, 0, 0), 2), 0.0, 200.0, "shared SW corner");
+  ExpectOnePart(OnLine(set, Vector3d(0, 0, 8), 0), 20.0, 40.0, "podium south roof edge");
+  ExpectOnePart(OnLine(set, Vector3d(0, 0, 8), 1), 15.0, 30.0, "podium west roof edge");
+  ExpectOnePart(OnLine(set, Vector3d(40, 30, 0), 2), 0.0, 8.0, "podium NE corner");
+  // The tower's floor edges inside the podium's floor are gone.
+  EXPECT_TRUE(OnLine(set, Vector3d(0, 15, 0), 0).empty());
+  EXPECT_TRUE(OnLine(set, Vector3d(20, 0, 0), 1).empty());
+  EXPECT_GT(set.num_buried_cut + set.num_buried_removed, 4u);
+}
+
+// A tower inside its podium's footprint, from the ground: its four corners are inside the
+// podium up to the podium's roof.
+TEST(EdgesAmongSolids, TowerInsideItsPodium) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(40, 30, 8), "podium");
+  testing::AddBox(mesh, Vector3d(10, 8, 0), Vector3d(25, 20, 150), "tower");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  for (const Vector3d& corner : {Vector3d(10, 8, 0), Vector3d(25, 8, 0), Vector3d(25, 20, 0),
+                                 Vector3d(10, 20, 0)}) {
+    ExpectOnePart(OnLine(set, corner, 2), 8.0, 150.0, "tower corner");
+  }
+  // The podium keeps its 12 edges, the tower its 4 roof edges and 4 cut corners; its floor
+  // edges (in the podium's floor plane) are gone.
+  EXPECT_EQ(set.edges.size(), 12u + 4u + 4u);
+  EXPECT_EQ(set.num_buried_removed, 4u);
+  EXPECT_EQ(set.num_buried_cut, 4u);
+  EXPECT_NEAR(set.buried_length_m, 4 * 8.0 + 2 * (15.0 + 12.0), 1e-2);
+}
+
+// Two touching blocks with coplanar south fronts: the taller block's south-east corner is a
+// real corner only above the lower block; the lower block's west corners and its roof edge
+// along the shared wall are inside the plane of the taller one's wall.
+TEST(EdgesAmongSolids, TouchingBlocksWithCoplanarFronts) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(20, 20, 30), "a");
+  testing::AddBox(mesh, Vector3d(20, 0, 0), Vector3d(40, 12, 10), "b");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet plain = EdgeSet::Build(mesh);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  EXPECT_EQ(OnLine(plain, Vector3d(20, 0, 0), 2).size(), 2u);  // both blocks' corners
+  ExpectOnePart(OnLine(set, Vector3d(20, 0, 0), 2), 10.0, 30.0, "shared front corner");
+  EXPECT_TRUE(OnLine(set, Vector3d(20, 12, 0), 2).empty()) << "b's north-west corner";
+  EXPECT_TRUE(OnLine(set, Vector3d(20, 0, 10), 1).empty()) << "b's roof edge on a's wall";
+  ExpectOnePart(OnLine(set, Vector3d(20, 20, 0), 2), 0.0, 30.0, "a's north-east corner");
+  ExpectOnePart(OnLine(set, Vector3d(0, 0, 10), 0), 20.0, 40.0, "b's south roof edge");
+  ExpectOnePart(OnLine(set, Vector3d(40, 0, 0), 2), 0.0, 10.0, "b's south-east corner");
+}
+
+// Two blocks whose footprints overlap at a corner: each one's edges inside the other go.
+TEST(EdgesAmongSolids, OverlappingBlocks) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(20, 20, 30), "a");
+  testing::AddBox(mesh, Vector3d(12, 10, 0), Vector3d(35, 32, 18), "b");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  EXPECT_TRUE(OnLine(set, Vector3d(12, 10, 0), 2).empty()) << "b's corner inside a";
+  ExpectOnePart(OnLine(set, Vector3d(20, 20, 0), 2), 18.0, 30.0, "a's corner inside b");
+  ExpectOnePart(OnLine(set, Vector3d(0, 10, 18), 0), 20.0, 35.0, "b's south roof edge");
+  ExpectOnePart(OnLine(set, Vector3d(12, 0, 18), 1), 20.0, 32.0, "b's west roof edge");
+  ExpectOnePart(OnLine(set, Vector3d(0, 20, 30), 0), 0.0, 20.0, "a's north roof edge");
 }
 
 }  // namespace

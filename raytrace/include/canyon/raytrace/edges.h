@@ -3,6 +3,10 @@
 // (salient) wedge, such as the roof edges between a wall and a flat roof and the vertical
 // corners of a building. Collinear pieces of one edge with the same two face planes are merged,
 // so a diffraction point on a vertex between two pieces is found exactly once.
+// Built from a Scene, the parts of edges whose exterior is not air are removed: real LoD1 data
+// stacks the tiers of a building as overlapping prisms and sets blocks side by side, so a mesh
+// edge of one solid may lie inside another solid or where another solid's face continues one of
+// its faces (docs/raytrace.md, "Edges among several solids").
 // Built once per mesh; immutable afterwards and safe to share between threads.
 #pragma once
 
@@ -15,6 +19,7 @@
 
 #include "canyon/citymodels/city_mesh.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/raytrace/scene.h"
 
 namespace canyon::raytrace {
 
@@ -31,6 +36,19 @@ struct EdgeOptions {
   // Edges with a single triangle (the rim of an open surface, such as a lone wall) become
   // half-planes (n = 2). Off by default: the rim of a ground plane or a cut-out model is no edge.
   bool include_open_edges = false;
+
+  // EdgeSet::Build(scene) only: keep only the parts of each (closed-wedge) edge whose exterior
+  // is air. The edge is sampled every exterior_sample_m; at each sample, rays leave a point
+  // 1 mm off the edge along the bisector of its face normals in five directions of the wedge's
+  // exterior sector. The sample is buried when one of them meets a surface within
+  // exterior_probe_m (another solid's face continues or crowds the wedge: two touching blocks
+  // with coplanar fronts, a podium's roof edge along its tower's wall), or when the first
+  // surface three of them meet is seen from behind (the point is inside another solid: a
+  // tower's corner inside its podium). Runs of buried samples are cut out, their ends found by
+  // bisection to exterior_sample_m / 1024.
+  bool remove_buried = true;
+  double exterior_probe_m = 0.02;
+  double exterior_sample_m = 1.0;
 
   // "" or a message naming the first invalid member.
   std::string Validate() const;
@@ -59,8 +77,12 @@ struct Edge {
 };
 
 struct EdgeSet {
-  // Extracts the wedge edges of `mesh`. Asserts valid options.
+  // Extracts the wedge edges of `mesh`, each mesh on its own: no knowledge of other solids
+  // (EdgeOptions::remove_buried is not applied). Asserts valid options.
   static EdgeSet Build(const citymodels::CityMesh& mesh, const EdgeOptions& options = {});
+  // The wedge edges of scene.mesh(), less their buried parts when options.remove_buried (the
+  // set the diffraction search should use). Asserts valid options.
+  static EdgeSet Build(const Scene& scene, const EdgeOptions& options = {});
 
   std::vector<Edge> edges;
   // Per edge: its midpoint (x, y, z) and half length (w), metres. A compact copy for the
@@ -73,6 +95,11 @@ struct EdgeSet {
   std::size_t num_non_manifold = 0;
   std::size_t num_inconsistent_winding = 0;
   std::size_t num_concave = 0;
+  // EdgeOptions::remove_buried: edges removed whole, edges cut into (fewer or more) pieces, and
+  // the length removed (m).
+  std::size_t num_buried_removed = 0;
+  std::size_t num_buried_cut = 0;
+  double buried_length_m = 0.0;
 };
 
 }  // namespace canyon::raytrace

@@ -1,0 +1,108 @@
+// The geometric invariants of propagation_invariants.h on the generated cities: the presets
+// hongkong, manhattan and open, and the lod1-stress cities of two seeds (tiered towers as
+// overlapping prisms, touching blocks with coplanar shared walls, overlapping blocks,
+// courtyards, 200+ m towers beside 5-10 m podiums). Receivers in the streets at 1.5 m and
+// higher, satellites from 5 to 80 degrees all round. docs/raytrace.md, "Invariants".
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "canyon/citymodels/generator.h"
+#include "canyon/raytrace/scene.h"
+#include "propagation_invariants.h"
+
+namespace canyon::sim {
+namespace {
+
+using canyon::testing::CheckPropagationInvariants;
+using canyon::testing::InvariantReport;
+using canyon::testing::StreetQueries;
+
+struct Model {
+  std::unique_ptr<raytrace::Scene> scene;
+  std::unique_ptr<raytrace::FacetSet> facets;
+  std::unique_ptr<raytrace::EdgeSet> edges;
+};
+
+Model Build(citymodels::CityMesh mesh) {
+  Model m;
+  std::string error;
+  m.scene = raytrace::Scene::Build(mesh, &error);
+  EXPECT_NE(m.scene, nullptr) << error;
+  m.facets = std::make_unique<raytrace::FacetSet>(raytrace::FacetSet::Build(m.scene->mesh()));
+  m.edges = std::make_unique<raytrace::EdgeSet>(raytrace::EdgeSet::Build(*m.scene));
+  return m;
+}
+
+InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, double size_m,
+                    double half_m, int grid) {
+  citymodels::GeneratorOptions o = citymodels::GeneratorPreset(preset);
+  o.seed = seed;
+  o.size_m = size_m;
+  const citymodels::CityLayout layout = citymodels::GenerateLayout(o);
+  const Model m = Build(citymodels::MeshFromLayout(layout, o.origin));
+  const auto queries = StreetQueries(*m.scene, half_m, grid, 0.0, {1.5, 1.5, 12.0, 30.0},
+                                     {5.0, 15.0, 35.0, 60.0, 80.0}, 8);
+  const InvariantReport r = CheckPropagationInvariants(*m.scene, *m.facets, *m.edges, queries);
+  std::printf("%s\n  edges %zu\n",
+              r.Summary(std::string(citymodels::ToString(preset)) + " seed " +
+                        std::to_string(seed))
+                  .c_str(),
+              m.edges->edges.size());
+  EXPECT_GT(r.queries, 100u);
+  // The exterior failures by the structure of their building.
+  std::map<std::string, std::size_t> by_structure;
+  for (const auto& [name, count] : r.buried_by_building) {
+    for (const citymodels::GeneratedBuilding& b : layout.buildings) {
+      if (b.name == name) by_structure[std::string(citymodels::ToString(b.structure))] += count;
+    }
+  }
+  for (const auto& [structure, count] : by_structure) {
+    std::printf("  %zu exterior failures on %s\n", count, structure.c_str());
+  }
+  return r;
+}
+
+void ExpectNoFailures(const InvariantReport& r) {
+  EXPECT_EQ(r.delay_mismatches, 0u);
+  EXPECT_EQ(r.law_violations, 0u);
+  EXPECT_EQ(r.buried_diffractions, 0u);
+  EXPECT_EQ(r.buried_reflections, 0u);
+  EXPECT_EQ(r.legs_through_buildings, 0u);
+  EXPECT_EQ(r.amplitudes_above_direct, 0u);
+}
+
+TEST(PropagationInvariants, HongKongPreset) {
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kHongKong, 1, 300.0, 120.0, 9);
+  EXPECT_GT(r.diffractions, 100u);
+  ExpectNoFailures(r);
+}
+
+TEST(PropagationInvariants, ManhattanPreset) {
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kManhattan, 1, 400.0, 150.0, 9);
+  EXPECT_GT(r.diffractions, 100u);
+  ExpectNoFailures(r);
+}
+
+TEST(PropagationInvariants, OpenPreset) {
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kOpen, 1, 600.0, 250.0, 6);
+  ExpectNoFailures(r);
+}
+
+TEST(PropagationInvariants, Lod1StressSeedOne) {
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 1, 200.0, 95.0, 16);
+  EXPECT_GT(r.diffractions, 100u);
+  ExpectNoFailures(r);
+}
+
+TEST(PropagationInvariants, Lod1StressSeedTwo) {
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 2, 200.0, 95.0, 16);
+  EXPECT_GT(r.diffractions, 100u);
+  ExpectNoFailures(r);
+}
+
+}  // namespace
+}  // namespace canyon::sim
