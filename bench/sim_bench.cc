@@ -489,7 +489,7 @@ void BM_BuildEdges(benchmark::State& state) {
   if (p == nullptr) return state.SkipWithError("five-receivers.yaml could not be prepared");
   std::size_t edges = 0;
   for (auto _ : state) {
-    raytrace::EdgeSet set = raytrace::EdgeSet::Build(*p->mesh);
+    raytrace::EdgeSet set = raytrace::EdgeSet::Build(*p->scene);
     edges = set.edges.size();
     benchmark::DoNotOptimize(set);
   }

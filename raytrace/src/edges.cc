@@ -96,6 +96,8 @@ void Finish(EdgeSet& set) {
 // from face 0 (through the air, towards n0) stay in the exterior sector.
 class ExteriorProbe {
  public:
+  static constexpr int kNumRays = 7;
+
   ExteriorProbe(const Scene& scene, const EdgeOptions& options)
       : scene_(scene), options_(options) {}
 
@@ -106,24 +108,23 @@ class ExteriorProbe {
     const Eigen::Vector3d p = q + 1e-3 * bisector;
     const Eigen::Vector3d& t0 = edge.face_tangent_enu[0];
     const Eigen::Vector3d& n0 = edge.face_normal_enu[0];
-    constexpr double kFractions[5] = {0.1, 0.3, 0.5, 0.7, 0.9};
-    Ray rays[5];
-    for (int k = 0; k < 5; ++k) {
+    Ray rays[kNumRays];
+    for (int k = 0; k < kNumRays; ++k) {
       const double t = kFractions[k] * edge.exterior_angle_rad;
       rays[k].origin_enu = p;
       rays[k].direction_enu = std::cos(t) * t0 + std::sin(t) * n0;
       rays[k].t_far = options_.exterior_probe_m;
     }
-    std::uint8_t occluded[5] = {0, 0, 0, 0, 0};
+    std::uint8_t occluded[kNumRays] = {0, 0, 0, 0, 0, 0, 0};
     scene_.OccludedBatch(rays, occluded);
     for (const std::uint8_t o : occluded) {
       if (o != 0) return false;  // another surface within reach of the edge
     }
     // Inside another solid: the first surface met along the bisector and the directions at
-    // 0.3 and 0.7 of the sector is seen from behind (outward winding, as the wedges assume).
+    // 0.2 and 0.8 of the sector is seen from behind (outward winding, as the wedges assume).
     const citymodels::CityMesh& mesh = scene_.mesh();
     for (const Eigen::Vector3d& direction :
-         {bisector, rays[1].direction_enu, rays[3].direction_enu}) {
+         {bisector, rays[1].direction_enu, rays[5].direction_enu}) {
       Ray ray;
       ray.origin_enu = p;
       ray.direction_enu = direction;
@@ -137,7 +138,36 @@ class ExteriorProbe {
     return false;
   }
 
+  // Rays parallel to the edge, over its length, from points 2 mm, exterior_probe_m / 2 and
+  // exterior_probe_m off it in the seven directions: true when none meets a surface (no other
+  // solid crosses the wedge's exterior anywhere along the edge).
+  bool TubeClear(const Edge& edge) const {
+    const double length_m = (edge.end_enu - edge.start_enu).norm();
+    const Eigen::Vector3d along = (edge.end_enu - edge.start_enu) / length_m;
+    const Eigen::Vector3d& t0 = edge.face_tangent_enu[0];
+    const Eigen::Vector3d& n0 = edge.face_normal_enu[0];
+    constexpr int kNumTubeRays = 3 * kNumRays;
+    Ray rays[kNumTubeRays];
+    int i = 0;
+    for (const double offset_m : {2e-3, 0.5 * options_.exterior_probe_m, options_.exterior_probe_m}) {
+      for (const double f : kFractions) {
+        const double t = f * edge.exterior_angle_rad;
+        rays[i].origin_enu = edge.start_enu + offset_m * (std::cos(t) * t0 + std::sin(t) * n0);
+        rays[i].direction_enu = along;
+        rays[i].t_far = length_m;
+        ++i;
+      }
+    }
+    std::uint8_t occluded[kNumTubeRays] = {};
+    scene_.OccludedBatch(rays, occluded);
+    for (const std::uint8_t o : occluded) {
+      if (o != 0) return false;
+    }
+    return true;
+  }
+
  private:
+  static constexpr double kFractions[kNumRays] = {0.05, 0.2, 0.35, 0.5, 0.65, 0.8, 0.95};
   const Scene& scene_;
   const EdgeOptions& options_;
 };
@@ -147,34 +177,41 @@ std::vector<std::pair<double, double>> ExteriorParts(const ExteriorProbe& probe,
                                                      const Edge& edge,
                                                      double sample_m) {
   const double length_m = (edge.end_enu - edge.start_enu).norm();
-  const int n = std::max(2, static_cast<int>(std::ceil(length_m / sample_m)));
-  // Samples at the middles of n cells.
-  std::vector<char> exterior(static_cast<std::size_t>(n));
-  const auto at = [&](int k) { return length_m * (k + 0.5) / n; };
-  bool all = true;
-  for (int k = 0; k < n; ++k) {
-    exterior[static_cast<std::size_t>(k)] = probe.Exterior(edge, at(k)) ? 1 : 0;
-    all = all && exterior[static_cast<std::size_t>(k)] != 0;
+  // First the cheap answer for the common edge, free all along: the point tests at both ends
+  // and the middle, and rays parallel to the edge through the wedge's exterior that meet
+  // nothing over its whole length (ExteriorProbe::TubeClear).
+  const double end_m = std::min(1e-3, 0.25 * length_m);  // the end samples, just inside
+  if (probe.Exterior(edge, end_m) && probe.Exterior(edge, 0.5 * length_m) &&
+      probe.Exterior(edge, length_m - end_m) && probe.TubeClear(edge)) {
+    return {{0.0, length_m}};
   }
-  if (all) return {{0.0, length_m}};
-  // The boundary between samples a (exterior == good) and b, by bisection.
-  const auto boundary = [&](double a, double b, bool good) {
+  // Samples at both ends and every sample_m or less in between.
+  const int n = std::max(2, static_cast<int>(std::ceil(length_m / sample_m)));
+  const auto at = [&](int k) {
+    return k == 0 ? end_m : k == n ? length_m - end_m : length_m * k / n;
+  };
+  std::vector<char> exterior(static_cast<std::size_t>(n + 1));
+  for (int k = 0; k <= n; ++k) {
+    exterior[static_cast<std::size_t>(k)] = probe.Exterior(edge, at(k)) ? 1 : 0;
+  }
+  // The boundary between an exterior sample a and a buried one b, by bisection.
+  const auto boundary = [&](double a, double b) {
     for (int i = 0; i < 10; ++i) {
       const double m = 0.5 * (a + b);
-      (probe.Exterior(edge, m) == good ? a : b) = m;
+      (probe.Exterior(edge, m) ? a : b) = m;
     }
     return 0.5 * (a + b);
   };
   std::vector<std::pair<double, double>> parts;
-  for (int k = 0; k < n;) {
+  for (int k = 0; k <= n;) {
     if (exterior[static_cast<std::size_t>(k)] == 0) {
       ++k;
       continue;
     }
     int last = k;
-    while (last + 1 < n && exterior[static_cast<std::size_t>(last + 1)] != 0) ++last;
-    const double begin = k == 0 ? 0.0 : boundary(at(k), at(k - 1), true);
-    const double end = last == n - 1 ? length_m : boundary(at(last), at(last + 1), true);
+    while (last + 1 <= n && exterior[static_cast<std::size_t>(last + 1)] != 0) ++last;
+    const double begin = k == 0 ? 0.0 : boundary(at(k), at(k - 1));
+    const double end = last == n ? length_m : boundary(at(last), at(last + 1));
     if (end - begin > 1e-3) parts.emplace_back(begin, end);
     k = last + 1;
   }

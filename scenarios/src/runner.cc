@@ -302,7 +302,7 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
                         0, "city", "cannot build the ray-tracing scene: " + error});
     } else {
       if (o.models.reflections) p.facets = raytrace::FacetSet::Build(*p.mesh);
-      if (o.models.diffraction) p.edges = raytrace::EdgeSet::Build(*p.mesh);
+      if (o.models.diffraction) p.edges = raytrace::EdgeSet::Build(*p.scene);
     }
   }
 

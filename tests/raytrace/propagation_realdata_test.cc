@@ -42,7 +42,7 @@ class Munich : public ::testing::Test {
     scene_ = Scene::Build(model.value, &error).release();
     ASSERT_NE(scene_, nullptr) << error;
     facets_ = new FacetSet(FacetSet::Build(scene_->mesh()));
-    edges_ = new EdgeSet(EdgeSet::Build(scene_->mesh()));
+    edges_ = new EdgeSet(EdgeSet::Build(*scene_));
   }
   static void TearDownTestSuite() {
     delete edges_;

@@ -106,7 +106,7 @@ struct City {
     scene = raytrace::Scene::Build(mesh, &error);
     EXPECT_TRUE(scene) << error;
     facets = raytrace::FacetSet::Build(mesh);
-    edges = raytrace::EdgeSet::Build(mesh);
+    edges = raytrace::EdgeSet::Build(*scene);
   }
   CityPropagation propagation() const { return {scene.get(), &*facets, &*edges}; }
   Eigen::Vector3d Enu(const Eigen::Vector3d& pos_ecef) const {

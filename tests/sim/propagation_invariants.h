@@ -16,6 +16,7 @@
 // used as a ray caster only.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -73,9 +74,10 @@ inline bool InsideSolid(const raytrace::Scene& scene, const Vector3d& p_enu) {
   return back >= 4;
 }
 
-// True when the open segment a -> b enters a building: the first surface it meets between 2 cm
-// from either end is seen from the front and a point 2 cm past it is inside a solid (a leg that
-// only grazes a face or an edge stays outside).
+// True when the open segment a -> b enters a building: a surface it meets between 2 cm from
+// either end is followed by a point inside a solid at least 5 mm behind that surface's plane
+// (a leg that grazes a face or an edge, or runs within a few degrees of a wall that is not
+// quite planar, stays outside at that depth).
 inline bool LegEntersBuilding(const raytrace::Scene& scene,
                               const Vector3d& a_enu,
                               const Vector3d& b_enu,
@@ -88,11 +90,12 @@ inline bool LegEntersBuilding(const raytrace::Scene& scene,
   ray.direction_enu = d;
   ray.t_near = 0.02;
   ray.t_far = length_m - 0.02;
-  for (int step = 0; step < 8; ++step) {
+  for (int step = 0; step < 16; ++step) {
     const auto hit = scene.Intersect(ray);
     if (!hit) return false;
-    const Vector3d past = a_enu + (hit->t + 0.02) * d;
-    if (hit->t + 0.02 < length_m - 0.02 && InsideSolid(scene, past)) {
+    const Vector3d n = TriangleAreaVector(scene.mesh(), hit->triangle).normalized();
+    const double past_m = std::max(0.02, 0.005 / std::max(std::abs(d.dot(n)), 1e-6));
+    if (hit->t + past_m < length_m - 0.02 && InsideSolid(scene, a_enu + (hit->t + past_m) * d)) {
       if (where != nullptr) {
         char buf[200];
         std::snprintf(buf, sizeof buf, ", enters building %s at (%.3f, %.3f, %.3f), %.3f m along",
@@ -136,7 +139,9 @@ struct InvariantOptions {
   int max_reflection_order = 2;
   double double_bounce_max_distance_m = 100.0;
   double delay_tolerance_m = 1e-6;
-  double probe_distance_m = 0.05;  // exterior probes this far from the edge or face
+  // Exterior probes this far from the edge or face: the air within this distance (less than
+  // a quarter of the L1 wavelength, 4.8 cm) must be free for a wedge or a face to count.
+  double probe_distance_m = 0.04;
   int max_examples = 2000;           // failures described in InvariantReport::examples
 };
 
@@ -229,16 +234,18 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
         example(Describe("reflection delay", points[0], q.rx_enu, q.sat,
                          ", delay " + std::to_string(ray.delay_m) + " vs " + std::to_string(extra_m)));
       }
-      // The law of reflection at each bounce: the incoming direction mirrored in the plane of
-      // the bounce's triangle is the outgoing one.
+      // The law of reflection at each bounce: the incoming direction mirrored in the bounce's
+      // plane is the outgoing one; that plane (the facet's, merged from triangles within 0.2
+      // degrees) is the plane of the mesh triangle hit to half a degree.
       Vector3d incoming = -s;
       for (int i = 0; i < p.order; ++i) {
         const raytrace::Bounce& b = p.bounces[static_cast<std::size_t>(i)];
         const Vector3d next = i + 1 < p.order ? p.bounces[static_cast<std::size_t>(i + 1)].point_enu : q.rx_enu;
         const Vector3d outgoing = (next - b.point_enu).normalized();
         const Vector3d n = TriangleAreaVector(mesh, b.triangle).normalized();
-        const Vector3d mirrored = incoming - 2.0 * incoming.dot(n) * n;
-        if (!((mirrored - outgoing).norm() < 1e-6)) {
+        const Vector3d mirrored = incoming - 2.0 * incoming.dot(b.normal_enu) * b.normal_enu;
+        if (!((mirrored - outgoing).norm() < 1e-6) ||
+            !(std::abs(n.dot(b.normal_enu)) > std::cos(0.5 * gnss::kDegToRad))) {
           ++report.law_violations;
           example(Describe("law of reflection", b.point_enu, q.rx_enu, q.sat));
         }
@@ -298,6 +305,11 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       // The wedge's exterior: directions cos(t) t0 + sin(t) n0 for t in (0, exterior angle),
       // from the 0-face through the air to the other face. Fractions chosen to miss the faces'
       // own planes for 90-degree wedges.
+      // The probes stand 1 cm inside the segment when Q is at one of its ends (a vertex, where
+      // the wedge stops and the next solid may begin).
+      const double u_probe = std::clamp(u, std::min(0.01, 0.5 * edge.length_m),
+                                        std::max(edge.length_m - 0.01, 0.5 * edge.length_m));
+      const Vector3d probe_base = edge.start_enu + u_probe * e;
       const std::size_t zf = static_cast<std::size_t>(p.zero_face);
       const Vector3d t0 = edge.face_tangent_enu[zf], n0 = edge.face_normal_enu[zf];
       int inside = 0, probes = 0;
@@ -305,7 +317,7 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
         const double t = f * edge.exterior_angle_rad;
         const Vector3d d = std::cos(t) * t0 + std::sin(t) * n0;
         ++probes;
-        if (InsideSolid(scene, qp + delta * d)) ++inside;
+        if (InsideSolid(scene, probe_base + delta * d)) ++inside;
       }
       if (inside > 0) {
         ++report.buried_diffractions;
@@ -340,11 +352,12 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
   return report;
 }
 
-// Receivers in the streets of a model: points on a grid over [-half, half]^2 at the given
-// heights above z0 whose line up to the sky is clear for 1 km and that are outside every solid,
+// Receivers in the streets of a model: points on a grid over centre + [-half, half]^2 at the
+// given heights above z0 whose line up to the sky is clear for 1 km and that are outside every solid,
 // each with satellites at the given elevations and azimuths (rotated per receiver so the set
 // covers the sky).
 inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
+                                                 const Eigen::Vector2d& centre_enu,
                                                  double half_m,
                                                  int grid,
                                                  double z0_m,
@@ -355,8 +368,8 @@ inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
   int index = 0;
   for (int i = 0; i < grid; ++i) {
     for (int j = 0; j < grid; ++j) {
-      const double x = -half_m + (2.0 * half_m) * (i + 0.5) / grid;
-      const double y = -half_m + (2.0 * half_m) * (j + 0.5) / grid;
+      const double x = centre_enu.x() - half_m + (2.0 * half_m) * (i + 0.5) / grid;
+      const double y = centre_enu.y() - half_m + (2.0 * half_m) * (j + 0.5) / grid;
       const double h = heights_m[static_cast<std::size_t>(index % static_cast<int>(heights_m.size()))];
       const Vector3d rx(x, y, z0_m + h);
       raytrace::Ray up;

@@ -44,7 +44,7 @@ InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, dou
   o.size_m = size_m;
   const citymodels::CityLayout layout = citymodels::GenerateLayout(o);
   const Model m = Build(citymodels::MeshFromLayout(layout, o.origin));
-  const auto queries = StreetQueries(*m.scene, half_m, grid, 0.0, {1.5, 1.5, 12.0, 30.0},
+  const auto queries = StreetQueries(*m.scene, Eigen::Vector2d::Zero(), half_m, grid, 0.0, {1.5, 1.5, 12.0, 30.0},
                                      {5.0, 15.0, 35.0, 60.0, 80.0}, 8);
   const InvariantReport r = CheckPropagationInvariants(*m.scene, *m.facets, *m.edges, queries);
   std::printf("%s\n  edges %zu\n",

@@ -592,7 +592,9 @@ int RunErrormap(const ErrormapArgs& a) {
   // The propagation sets the models need (a scenario's may lack them).
   if (in.mesh) {
     if (o.models.reflections && !in.facets) in.facets = raytrace::FacetSet::Build(*in.mesh);
-    if (o.models.diffraction && !in.edges) in.edges = raytrace::EdgeSet::Build(*in.mesh);
+    if (o.models.diffraction && !in.edges && in.scene) {
+      in.edges = raytrace::EdgeSet::Build(*in.scene);
+    }
   }
 
   Progress progress("canyon errormap", a.quiet, "points");

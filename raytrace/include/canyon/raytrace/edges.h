@@ -39,16 +39,17 @@ struct EdgeOptions {
 
   // EdgeSet::Build(scene) only: keep only the parts of each (closed-wedge) edge whose exterior
   // is air. The edge is sampled every exterior_sample_m; at each sample, rays leave a point
-  // 1 mm off the edge along the bisector of its face normals in five directions of the wedge's
-  // exterior sector. The sample is buried when one of them meets a surface within
+  // 1 mm off the edge along the bisector of its face normals in seven directions spread over
+  // the wedge's exterior sector. The sample is buried when one of them meets a surface within
   // exterior_probe_m (another solid's face continues or crowds the wedge: two touching blocks
   // with coplanar fronts, a podium's roof edge along its tower's wall), or when the first
   // surface three of them meet is seen from behind (the point is inside another solid: a
   // tower's corner inside its podium). Runs of buried samples are cut out, their ends found by
   // bisection to exterior_sample_m / 1024.
   bool remove_buried = true;
-  double exterior_probe_m = 0.02;
-  double exterior_sample_m = 1.0;
+  // 5 cm: a quarter of the L1 wavelength; a neighbour closer than that leaves no free wedge.
+  double exterior_probe_m = 0.05;
+  double exterior_sample_m = 0.25;
 
   // "" or a message naming the first invalid member.
   std::string Validate() const;
