@@ -119,6 +119,15 @@ std::optional<CityPreset> CityPresetFromString(std::string_view name) {
   return std::nullopt;
 }
 
+std::string CityPresetNames() {
+  std::string names;
+  for (std::size_t i = 0; i < std::size(kAllCityPresets); ++i) {
+    if (i > 0) names += i + 1 == std::size(kAllCityPresets) ? " or " : ", ";
+    names += ToString(kAllCityPresets[i]);
+  }
+  return names;
+}
+
 std::string_view ToString(Lod1Structure kind) {
   switch (kind) {
     case Lod1Structure::kBox:

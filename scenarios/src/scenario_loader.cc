@@ -13,6 +13,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "canyon/citymodels/generator.h"
 #include "canyon/gnss/constants.h"
 #include "canyon/scenarios/scenario.h"
 
@@ -199,12 +200,12 @@ void ReadCity(Checker& c, const YAML::Node& node, const std::string& base_dir, C
   if (!c.IsMap(g, "city.generate")) return;
   c.OnlyKeys(g, "city.generate", {"preset", "seed", "size_m", "open_areas"});
   if (const auto preset = c.String(g, "preset", "city.generate", true)) {
-    if (*preset == "hongkong" || *preset == "manhattan" || *preset == "open") {
+    if (citymodels::CityPresetFromString(*preset)) {
       city.preset = *preset;
     } else {
       c.Error(g["preset"],
               "city.generate.preset",
-              "expected hongkong, manhattan or open, got '" + *preset + "'");
+              "expected " + citymodels::CityPresetNames() + ", got '" + *preset + "'");
     }
   }
   if (const auto seed = c.Ranged(g, "seed", "city.generate", false, 0.0, 9.0e15)) {

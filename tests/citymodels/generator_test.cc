@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <string>
 
@@ -251,6 +252,12 @@ TEST(Generator, Lod1StressHasEveryStructure) {
         Lod1Structure::kTallBesideLow}) {
     EXPECT_GE(structures[k], 2) << ToString(k);
   }
+  std::printf("lod1-stress seed 1: %zu prisms, %zu streets;", l.buildings.size(),
+              l.streets.size());
+  for (const auto& [kind, count] : structures) {
+    std::printf(" %s %d", std::string(ToString(kind)).c_str(), count);
+  }
+  std::printf("\n");
   EXPECT_GE(flush, 1);
   EXPECT_GE(inset, 1);
   EXPECT_GE(straddling, 1);

@@ -2,11 +2,13 @@
 
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "canyon/gnss/constants.h"
 #include "propagation_test_meshes.h"
+#include "test_meshes.h"
 
 namespace canyon::raytrace {
 namespace {
@@ -271,6 +273,78 @@ TEST(Diffraction, VerticalCornerEdgeUsesTheLitFaceAsZeroFace) {
   EXPECT_NEAR(corner->extra_path_m,
               (rx - corner->point_enu).norm() + (rx - corner->point_enu).dot(s),
               1e-9);
+}
+
+// Regression tests of issue 16: diffraction at mesh edges that are no edge of the city, where
+// the tiers or blocks of real LoD1 data meet. The receiver stands 20 m south and 10 m east of
+// a vertical line, the satellite at azimuth 200 deg, 10 deg elevation (lighting the south
+// faces), so the Keller point on any vertical edge through that line is at
+// z = 1.5 + hypot(10, 20) tan(10 deg) = 5.44 m.
+struct LineHits {
+  int below = 0, above = 0;  // paths on the vertical line through (x, y), below and above z_m
+};
+LineHits OnVerticalLine(const std::vector<DiffractionPath>& paths, double x, double y,
+                        double z_m) {
+  LineHits h;
+  for (const DiffractionPath& p : paths) {
+    if (std::abs(p.point_enu.x() - x) < 1e-6 && std::abs(p.point_enu.y() - y) < 1e-6) {
+      ++(p.point_enu.z() < z_m ? h.below : h.above);
+    }
+  }
+  return h;
+}
+
+// A tower flush with its 8 m podium's south-west corner: its south wall continues the
+// podium's, so below 8 m its south-east corner (20, 0) is a flat wall, not a wedge. Before
+// EdgeSet::Build(scene) that corner diffracted; the podium's own corner (40, 0) is real.
+TEST(DiffractionAmongSolids, NoneAtATowerCornerInItsPodiumsWall) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(40, 30, 8), "podium");
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(20, 15, 200), "tower");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet mesh_only = EdgeSet::Build(mesh);
+  const EdgeSet edges = EdgeSet::Build(*scene);
+  const AzEl sat{200 * kDegToRad, 10 * kDegToRad};
+  const double z_q = 1.5 + std::hypot(10.0, 20.0) * std::tan(10 * kDegToRad);
+  const auto before = FindDiffractions(*scene, mesh_only, Vector3d(30, -20, 1.5), sat,
+                                       MeshFrameOptions());
+  const auto after = FindDiffractions(*scene, edges, Vector3d(30, -20, 1.5), sat,
+                                      MeshFrameOptions());
+  EXPECT_EQ(OnVerticalLine(before, 20, 0, 8).below, 1);  // the bug
+  EXPECT_EQ(OnVerticalLine(after, 20, 0, 8).below, 0);
+  // The podium's real corner, seen from 10 m east of it: the same Keller height.
+  const auto real = FindDiffractions(*scene, edges, Vector3d(50, -20, 1.5), sat,
+                                     MeshFrameOptions());
+  ASSERT_EQ(OnVerticalLine(real, 40, 0, 8).below, 1);
+  for (const DiffractionPath& p : real) {
+    if (std::abs(p.point_enu.x() - 40) < 1e-6) EXPECT_NEAR(p.point_enu.z(), z_q, 1e-9);
+  }
+}
+
+// Two touching blocks with coplanar south fronts: below the 10 m block their shared corner
+// (20, 0) is a flat front; both blocks' corners diffracted there, doubling a path that does not
+// exist. Above 10 m the 30 m block's corner is real.
+TEST(DiffractionAmongSolids, NoneAtTheSharedCornerOfTouchingBlocks) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(20, 20, 30), "a");
+  testing::AddBox(mesh, Vector3d(20, 0, 0), Vector3d(40, 12, 10), "b");
+  const auto scene = testing::BuildScene(mesh);
+  const EdgeSet mesh_only = EdgeSet::Build(mesh);
+  const EdgeSet edges = EdgeSet::Build(*scene);
+  const Vector3d rx(30, -20, 1.5);
+  const AzEl low{200 * kDegToRad, 10 * kDegToRad};
+  EXPECT_EQ(OnVerticalLine(FindDiffractions(*scene, mesh_only, rx, low, MeshFrameOptions()), 20,
+                           0, 10)
+                .below,
+            2);  // the bug: a's and b's corners
+  EXPECT_EQ(
+      OnVerticalLine(FindDiffractions(*scene, edges, rx, low, MeshFrameOptions()), 20, 0, 10).below,
+      0);
+  // 30 deg: Keller point at 1.5 + 22.36 tan(30 deg) = 14.4 m, on a's corner above b.
+  const AzEl high{200 * kDegToRad, 30 * kDegToRad};
+  EXPECT_EQ(
+      OnVerticalLine(FindDiffractions(*scene, edges, rx, high, MeshFrameOptions()), 20, 0, 10).above,
+      1);
 }
 
 // A lone thin wall's top rim as a half-plane (n = 2) when open edges are asked for.

@@ -182,7 +182,7 @@ TEST(ScenarioLoader, MissingFileAndCityRules) {
   for (const auto& d : s.errors) got.push_back(d.ToString());
   EXPECT_EQ(got,
             (std::vector<std::string>{
-                "c.yaml:2: city.generate.preset: expected hongkong, manhattan or open, got 'tokyo'",
+                "c.yaml:2: city.generate.preset: expected hongkong, manhattan, open or lod1-stress, got 'tokyo'",
                 "c.yaml:2: city.origin: missing (a generated city needs its origin)"}));
 }
 

@@ -142,7 +142,8 @@ struct InvariantOptions {
   // Exterior probes this far from the edge or face: the air within this distance (less than
   // a quarter of the L1 wavelength, 4.8 cm) must be free for a wedge or a face to count.
   double probe_distance_m = 0.04;
-  int max_examples = 2000;           // failures described in InvariantReport::examples
+  int max_examples = 6;            // failures described in InvariantReport::examples
+  bool check_reflections = true;   // false: diffraction paths only
 };
 
 struct InvariantReport {
@@ -219,7 +220,9 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
     ++report.queries;
     const Vector3d s = gnss::EnuUnitFromAzEl(q.sat);
     const Vector3d far_m = 3000.0 * s;
-    const auto reflections = raytrace::FindReflections(scene, facets, q.rx_enu, q.sat, ro);
+    const auto reflections = options.check_reflections
+                                 ? raytrace::FindReflections(scene, facets, q.rx_enu, q.sat, ro)
+                                 : std::vector<raytrace::ReflectionPath>{};
     const auto diffractions = raytrace::FindDiffractions(scene, edges, q.rx_enu, q.sat, dopt);
     report.reflections += reflections.size();
     report.diffractions += diffractions.size();

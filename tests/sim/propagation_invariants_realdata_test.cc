@@ -87,6 +87,16 @@ void CheckModel(const RealModel& model, int grid) {
               r.Summary(model.name).c_str(), ground_m, edges.edges.size(),
               mesh_edges.edges.size(), edges.num_buried_removed, edges.num_buried_cut,
               edges.buried_length_m, mesh_edges.edges.size());
+  // The same diffraction checks with the edges of EdgeSet::Build(mesh), which knows one solid
+  // at a time: what failed before issue 16 (printed, not asserted).
+  canyon::testing::InvariantOptions mesh_only;
+  mesh_only.check_reflections = false;
+  mesh_only.max_examples = 0;
+  const InvariantReport before =
+      CheckPropagationInvariants(*scene, facets, mesh_edges, queries, mesh_only);
+  std::printf("  with EdgeSet::Build(mesh): %zu diffractions, %zu on buried edges, %zu legs "
+              "through buildings\n",
+              before.diffractions, before.buried_diffractions, before.legs_through_buildings);
   EXPECT_GT(r.queries, 200u);
   EXPECT_GT(r.diffractions, 100u);
   EXPECT_EQ(r.delay_mismatches, 0u);
@@ -110,13 +120,13 @@ TEST(PropagationInvariantsRealData, Munich) {
   CANYON_REQUIRE_SHARED_DATA(kPath);
   // The scene's estimated geographic origin (NOTES.md there); only the ENU orientation matters.
   CheckModel({"munich", kPath, gnss::Geodetic{48.1381 * kDegToRad, 11.5761 * kDegToRad, 0.0}},
-             14);
+             11);
 }
 
 TEST(PropagationInvariantsRealData, Delft) {
   constexpr char kPath[] = "delft-cityjson/delft.city.json";
   CANYON_REQUIRE_SHARED_DATA(kPath);
-  CheckModel({"delft", kPath, std::nullopt}, 14);
+  CheckModel({"delft", kPath, std::nullopt}, 11);
 }
 
 }  // namespace

@@ -47,11 +47,22 @@ InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, dou
   const auto queries = StreetQueries(*m.scene, Eigen::Vector2d::Zero(), half_m, grid, 0.0, {1.5, 1.5, 12.0, 30.0},
                                      {5.0, 15.0, 35.0, 60.0, 80.0}, 8);
   const InvariantReport r = CheckPropagationInvariants(*m.scene, *m.facets, *m.edges, queries);
-  std::printf("%s\n  edges %zu\n",
+  std::printf("%s\n  edges %zu (%zu removed, %zu cut, %.1f m)\n",
               r.Summary(std::string(citymodels::ToString(preset)) + " seed " +
                         std::to_string(seed))
                   .c_str(),
-              m.edges->edges.size());
+              m.edges->edges.size(), m.edges->num_buried_removed, m.edges->num_buried_cut,
+              m.edges->buried_length_m);
+  canyon::testing::InvariantOptions mesh_only;
+  mesh_only.check_reflections = false;
+  mesh_only.max_examples = 0;
+  const raytrace::EdgeSet mesh_edges = raytrace::EdgeSet::Build(m.scene->mesh());
+  const InvariantReport before =
+      CheckPropagationInvariants(*m.scene, *m.facets, mesh_edges, queries, mesh_only);
+  std::printf("  with EdgeSet::Build(mesh): %zu edges, %zu diffractions, %zu on buried edges, "
+              "%zu legs through buildings\n",
+              mesh_edges.edges.size(), before.diffractions, before.buried_diffractions,
+              before.legs_through_buildings);
   EXPECT_GT(r.queries, 100u);
   // The exterior failures by the structure of their building.
   std::map<std::string, std::size_t> by_structure;

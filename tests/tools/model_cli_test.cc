@@ -48,7 +48,7 @@ TEST(ModelCli, UsageErrorsExit64) {
   const auto preset = RunCommand(Canyon("model generate --preset tokyo --out x.obj"));
   EXPECT_EQ(preset.exit_code, 64);
   EXPECT_EQ(preset.err,
-            "canyon model generate: --preset: expected hongkong, manhattan or open, got 'tokyo'\n");
+            "canyon model generate: --preset: expected hongkong, manhattan, open or lod1-stress, got 'tokyo'\n");
   const auto size = RunCommand(Canyon("model generate --preset open --size-m -5 --out x.obj"));
   EXPECT_EQ(size.exit_code, 64);
   EXPECT_EQ(size.err,

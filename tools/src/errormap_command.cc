@@ -94,9 +94,8 @@ std::optional<CitySource> ParseGeneratedModel(const std::string& model, std::str
   c.kind = CitySource::Kind::kGenerated;
   if (parts.empty() || parts.size() > 3 || !citymodels::CityPresetFromString(parts[0])) {
     *error =
-        "--model: expected gen:PRESET[:SEED[:SIZE_M]] with PRESET hongkong, manhattan or "
-        "open, got '" +
-        model + "'";
+        "--model: expected gen:PRESET[:SEED[:SIZE_M]] with PRESET " +
+        citymodels::CityPresetNames() + ", got '" + model + "'";
     return c;
   }
   c.preset = parts[0];
@@ -807,7 +806,8 @@ void RegisterErrormap(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--model",
                   args->model,
                   "city model file (OBJ/PLY/glTF/KML/CityJSON/Mitsuba XML), or a generated city "
-                  "gen:PRESET[:SEED[:SIZE_M]] (hongkong, manhattan, open; needs --origin)");
+                  "gen:PRESET[:SEED[:SIZE_M]] (hongkong, manhattan, open, lod1-stress; needs "
+                  "--origin)");
   sub->add_option("--origin",
                   args->origin,
                   "LAT LON H: the WGS-84 origin of the model's metres (deg, deg, m); alone: an "

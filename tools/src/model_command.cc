@@ -167,8 +167,8 @@ int RunInfo(const InfoArgs& a) {
 int RunGenerate(const GenerateArgs& a) {
   const auto preset = citymodels::CityPresetFromString(a.preset);
   if (!preset) {
-    std::cerr << "canyon model generate: --preset: expected hongkong, manhattan or open, got '"
-              << a.preset << "'\n";
+    std::cerr << "canyon model generate: --preset: expected " << citymodels::CityPresetNames()
+              << ", got '" << a.preset << "'\n";
     return kExitUsage;
   }
   citymodels::GeneratorOptions options = citymodels::GeneratorPreset(*preset);
@@ -263,7 +263,7 @@ void RegisterModel(CLI::App& app, CommandRegistry& registry) {
       "generate",
       "Generate a procedural city (street grid, box buildings, seeded heights) and write it as "
       "Wavefront OBJ with its origin in the header.");
-  generate->add_option("--preset", gen_args->preset, "hongkong | manhattan | open")->required();
+  generate->add_option("--preset", gen_args->preset, "hongkong | manhattan | open | lod1-stress")->required();
   generate->add_option("--seed", gen_args->seed, "the same seed gives the same city")
       ->capture_default_str();
   generate->add_option("--size-m",

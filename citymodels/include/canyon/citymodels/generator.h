@@ -36,6 +36,8 @@ enum class CityPreset {
 // "hongkong", "manhattan", "open", "lod1-stress"
 std::string_view ToString(CityPreset preset);
 std::optional<CityPreset> CityPresetFromString(std::string_view name);
+// "hongkong, manhattan, open or lod1-stress", for messages.
+std::string CityPresetNames();
 // Every preset, in the order of the enum.
 inline constexpr CityPreset kAllCityPresets[] = {CityPreset::kHongKong, CityPreset::kManhattan,
                                                  CityPreset::kOpen, CityPreset::kLod1Stress};
