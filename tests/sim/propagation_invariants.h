@@ -154,6 +154,7 @@ struct InvariantReport {
   std::size_t buried_reflections = 0;  // the air in front of a bounce inside a solid
   std::size_t legs_through_buildings = 0;
   std::size_t amplitudes_above_direct = 0;
+  std::size_t duplicates = 0;          // two paths of one query through the same points
   double max_amplitude = 0.0;
   double seconds = 0.0;
   std::vector<std::string> examples;
@@ -162,19 +163,20 @@ struct InvariantReport {
 
   std::size_t failures() const {
     return delay_mismatches + law_violations + buried_diffractions + buried_reflections +
-           legs_through_buildings + amplitudes_above_direct;
+           legs_through_buildings + amplitudes_above_direct + duplicates;
   }
   std::string Summary(const std::string& model) const {
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   "%s: %zu queries, %zu reflections, %zu diffractions (%.2f per query), %.2f s; "
                   "failures: delay %zu, law %zu, buried diffraction %zu, buried reflection %zu, "
-                  "leg through a building %zu, amplitude > direct %zu (max |a| %.3f)",
+                  "leg through a building %zu, amplitude > direct %zu (max |a| %.3f), "
+                  "duplicate %zu",
                   model.c_str(), queries, reflections, diffractions,
                   queries ? static_cast<double>(diffractions) / static_cast<double>(queries) : 0.0,
                   seconds, delay_mismatches, law_violations, buried_diffractions,
                   buried_reflections, legs_through_buildings, amplitudes_above_direct,
-                  max_amplitude);
+                  max_amplitude, duplicates);
     std::string s = buf;
     for (const std::string& e : examples) s += "\n  " + e;
     return s;
@@ -226,6 +228,34 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
     const auto diffractions = raytrace::FindDiffractions(scene, edges, q.rx_enu, q.sat, dopt);
     report.reflections += reflections.size();
     report.diffractions += diffractions.size();
+    // One path per geometry: no two diffractions at the same point (two solids' coincident
+    // corners would double a path), no two reflections through the same bounce points.
+    for (std::size_t i = 0; i < diffractions.size(); ++i) {
+      for (std::size_t j = i + 1; j < diffractions.size(); ++j) {
+        if ((diffractions[i].point_enu - diffractions[j].point_enu).norm() < 1e-3) {
+          ++report.duplicates;
+          example(Describe("two diffractions at one point", diffractions[i].point_enu, q.rx_enu,
+                           q.sat));
+        }
+      }
+    }
+    for (std::size_t i = 0; i < reflections.size(); ++i) {
+      for (std::size_t j = i + 1; j < reflections.size(); ++j) {
+        const auto& a = reflections[i];
+        const auto& b = reflections[j];
+        bool same = a.order == b.order;
+        for (int k = 0; same && k < a.order; ++k) {
+          same = (a.bounces[static_cast<std::size_t>(k)].point_enu -
+                  b.bounces[static_cast<std::size_t>(k)].point_enu)
+                     .norm() < 1e-3;
+        }
+        if (same) {
+          ++report.duplicates;
+          example(Describe("two reflections through the same points", a.bounces[0].point_enu,
+                           q.rx_enu, q.sat));
+        }
+      }
+    }
 
     for (const raytrace::ReflectionPath& p : reflections) {
       std::vector<Vector3d> points;

@@ -95,8 +95,9 @@ void CheckModel(const RealModel& model, int grid) {
   const InvariantReport before =
       CheckPropagationInvariants(*scene, facets, mesh_edges, queries, mesh_only);
   std::printf("  with EdgeSet::Build(mesh): %zu diffractions, %zu on buried edges, %zu legs "
-              "through buildings\n",
-              before.diffractions, before.buried_diffractions, before.legs_through_buildings);
+              "through buildings, %zu duplicates\n",
+              before.diffractions, before.buried_diffractions, before.legs_through_buildings,
+              before.duplicates);
   EXPECT_GT(r.queries, 200u);
   EXPECT_GT(r.diffractions, 100u);
   EXPECT_EQ(r.delay_mismatches, 0u);
@@ -105,6 +106,7 @@ void CheckModel(const RealModel& model, int grid) {
   EXPECT_EQ(r.buried_reflections, 0u);
   EXPECT_EQ(r.legs_through_buildings, 0u);
   EXPECT_EQ(r.amplitudes_above_direct, 0u);
+  EXPECT_EQ(r.duplicates, 0u);
 }
 
 TEST(PropagationInvariantsRealData, HongKongTst) {

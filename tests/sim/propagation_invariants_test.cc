@@ -60,9 +60,9 @@ InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, dou
   const InvariantReport before =
       CheckPropagationInvariants(*m.scene, *m.facets, mesh_edges, queries, mesh_only);
   std::printf("  with EdgeSet::Build(mesh): %zu edges, %zu diffractions, %zu on buried edges, "
-              "%zu legs through buildings\n",
+              "%zu legs through buildings, %zu duplicates\n",
               mesh_edges.edges.size(), before.diffractions, before.buried_diffractions,
-              before.legs_through_buildings);
+              before.legs_through_buildings, before.duplicates);
   EXPECT_GT(r.queries, 100u);
   // The exterior failures by the structure of their building.
   std::map<std::string, std::size_t> by_structure;
@@ -84,6 +84,7 @@ void ExpectNoFailures(const InvariantReport& r) {
   EXPECT_EQ(r.buried_reflections, 0u);
   EXPECT_EQ(r.legs_through_buildings, 0u);
   EXPECT_EQ(r.amplitudes_above_direct, 0u);
+  EXPECT_EQ(r.duplicates, 0u);
 }
 
 TEST(PropagationInvariants, HongKongPreset) {
