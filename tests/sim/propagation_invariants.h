@@ -36,7 +36,11 @@
 #include "canyon/raytrace/facets.h"
 #include "canyon/raytrace/reflection.h"
 #include "canyon/raytrace/scene.h"
+#include "canyon/raytrace/los.h"
 #include "canyon/sim/antenna.h"
+#include "canyon/sim/constellation.h"
+#include "canyon/sim/generator.h"
+#include "canyon/sim/receiver_model.h"
 #include "canyon/sim/propagation.h"
 
 namespace canyon::testing {
@@ -420,6 +424,100 @@ inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
     }
   }
   return queries;
+}
+
+// The simulator with the two edge sets (issue 16): eight static u-blox M8T receivers at 1.5 m
+// in the streets over centre + [-half, half]^2, GPS, GLONASS, Galileo and BeiDou from a
+// synthetic constellation, 200 s at 20 s. Per edge set: tracked signals, diffraction rays per
+// tracked signal, the share with a code error above 50 and 150 m, the largest, the run time;
+// and, label by label, whether the scene's edges ever gave more diffraction rays than the mesh's.
+struct EdgeSetComparison {
+  std::size_t tracked[2] = {0, 0};
+  double diffractions_per_signal[2] = {0, 0};
+  double above_50m_percent[2] = {0, 0}, above_150m_percent[2] = {0, 0}, max_code_error_m[2] = {0, 0};
+  double seconds[2] = {0, 0};
+  std::size_t labels_with_more_diffractions = 0;  // scene > mesh, same receiver, epoch, satellite
+};
+
+inline EdgeSetComparison CompareEdgeSetsInSimulation(const raytrace::Scene& scene,
+                                                     const raytrace::FacetSet& facets,
+                                                     const Eigen::Vector2d& centre_enu,
+                                                     double half_m) {
+  const citymodels::CityMesh& mesh = scene.mesh();
+  std::vector<sim::ReceiverSetup> receivers;
+  for (int i = 0; i < 9 && receivers.size() < 8; ++i) {
+    for (int j = 0; j < 9 && receivers.size() < 8; ++j) {
+      const Vector3d p(centre_enu.x() - half_m + 2 * half_m * (i + 0.5) / 9,
+                       centre_enu.y() - half_m + 2 * half_m * (j + 0.5) / 9, 1.5);
+      raytrace::Ray up;
+      up.origin_enu = p;
+      up.direction_enu = Vector3d::UnitZ();
+      if (scene.Occluded(up) || InsideSolid(scene, p)) continue;
+      sim::ReceiverSetup rx;
+      rx.id = "r" + std::to_string(receivers.size());
+      rx.model = *sim::ReceiverModelByName("ublox-m8t");
+      rx.motion = sim::ReceiverMotion::Static(
+          gnss::GeodeticFromEcef(gnss::LocalEnuFrame(mesh.origin).EcefFromEnu(p)));
+      receivers.push_back(rx);
+    }
+  }
+  sim::SimulationOptions o;
+  o.start = gnss::GpsTimeFromCivil(gnss::CivilTime{2020, 6, 3, 3, 0, 0});
+  o.duration_s = 200.0;
+  o.interval_s = 20.0;
+  o.threads = 2;
+  o.seed = 3;
+  sim::SyntheticNavOptions nav_options;
+  nav_options.toe = o.start;
+  nav_options.end = o.start + o.duration_s;
+  nav_options.seed = 5;
+  const gnss::NavData nav = sim::SynthesizeNavData(o.systems, nav_options);
+  EdgeSetComparison c;
+  std::vector<sim::SimulationResult> results;
+  for (int k = 0; k < 2; ++k) {
+    const auto start = std::chrono::steady_clock::now();
+    const raytrace::EdgeSet edges =
+        k == 0 ? raytrace::EdgeSet::Build(mesh) : raytrace::EdgeSet::Build(scene);
+    results.push_back(sim::Simulate(receivers, nav, {&scene, &facets, &edges}, o));
+    c.seconds[k] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::size_t diffractions = 0, above_50 = 0, above_150 = 0;
+    for (const sim::ReceiverRun& run : results.back().receivers) {
+      for (const sim::SatelliteLabel& l : run.labels) {
+        if (!l.tracked) continue;
+        ++c.tracked[k];
+        diffractions += static_cast<std::size_t>(l.num_diffractions);
+        const double e = std::abs(l.code_error_m);
+        above_50 += e > 50.0 ? 1 : 0;
+        above_150 += e > 150.0 ? 1 : 0;
+        c.max_code_error_m[k] = std::max(c.max_code_error_m[k], e);
+      }
+    }
+    const double n = static_cast<double>(std::max<std::size_t>(c.tracked[k], 1));
+    c.diffractions_per_signal[k] = static_cast<double>(diffractions) / n;
+    c.above_50m_percent[k] = 100.0 * static_cast<double>(above_50) / n;
+    c.above_150m_percent[k] = 100.0 * static_cast<double>(above_150) / n;
+  }
+  for (std::size_t r = 0; r < receivers.size(); ++r) {
+    const auto& a = results[0].receivers[r].labels;
+    const auto& b = results[1].receivers[r].labels;
+    for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      if (a[i].epoch == b[i].epoch && a[i].sat == b[i].sat &&
+          b[i].num_diffractions > a[i].num_diffractions) {
+        ++c.labels_with_more_diffractions;
+      }
+    }
+  }
+  return c;
+}
+
+inline void PrintEdgeSetComparison(const char* model, const EdgeSetComparison& c) {
+  for (int k = 0; k < 2; ++k) {
+    std::printf("%s, %s: %zu tracked signals, %.2f diffraction rays per tracked signal, code "
+                "error > 50 m %.2f %%, > 150 m %.2f %%, max %.1f m, %.2f s\n",
+                model, k == 0 ? "EdgeSet::Build(mesh) " : "EdgeSet::Build(scene)", c.tracked[k],
+                c.diffractions_per_signal[k], c.above_50m_percent[k], c.above_150m_percent[k],
+                c.max_code_error_m[k], c.seconds[k]);
+  }
 }
 
 }  // namespace canyon::testing

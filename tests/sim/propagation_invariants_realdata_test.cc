@@ -125,6 +125,35 @@ TEST(PropagationInvariantsRealData, Munich) {
              11);
 }
 
+// The simulator on TST and Munich with the mesh-only and the scene's edges (figures for
+// docs/raytrace.md): no signal gets more diffraction rays with the scene's edges.
+void CompareInSimulation(const RealModel& model, double half_m) {
+  citymodels::LoadOptions load;
+  load.origin = model.origin;
+  const auto mesh = citymodels::LoadCityModel(SharedDataPath(model.path), load);
+  ASSERT_TRUE(mesh.ok());
+  std::string error;
+  const auto scene = raytrace::Scene::Build(mesh.value, &error);
+  ASSERT_NE(scene, nullptr) << error;
+  const raytrace::FacetSet facets = raytrace::FacetSet::Build(scene->mesh());
+  const auto c = canyon::testing::CompareEdgeSetsInSimulation(*scene, facets,
+                                                              Eigen::Vector2d::Zero(), half_m);
+  canyon::testing::PrintEdgeSetComparison(model.name, c);
+  EXPECT_GT(c.tracked[1], 1000u);
+  EXPECT_EQ(c.labels_with_more_diffractions, 0u);
+}
+
+TEST(PropagationInvariantsRealData, SimulatorOnTstAndMunichWithBothEdgeSets) {
+  constexpr char kTst[] = "hk-tst-model/tst_enu.obj";
+  constexpr char kMunich[] = "munich-osm-mesh/munich.xml";
+  CANYON_REQUIRE_SHARED_DATA(kTst);
+  CANYON_REQUIRE_SHARED_DATA(kMunich);
+  CompareInSimulation({"hk-tst", kTst, gnss::Geodetic{22.2998 * kDegToRad, 114.1782 * kDegToRad, 0.0}},
+                      150.0);
+  CompareInSimulation(
+      {"munich", kMunich, gnss::Geodetic{48.1381 * kDegToRad, 11.5761 * kDegToRad, 0.0}}, 300.0);
+}
+
 TEST(PropagationInvariantsRealData, Delft) {
   constexpr char kPath[] = "delft-cityjson/delft.city.json";
   CANYON_REQUIRE_SHARED_DATA(kPath);

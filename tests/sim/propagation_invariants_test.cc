@@ -116,5 +116,18 @@ TEST(PropagationInvariants, Lod1StressSeedTwo) {
   ExpectNoFailures(r);
 }
 
+// The simulator on the stress city with the mesh-only and the scene's edges: the false edges
+// gone, no signal has more diffraction rays, and fewer have them overall.
+TEST(PropagationInvariants, SimulatorOnLod1StressWithBothEdgeSets) {
+  const citymodels::GeneratorOptions o = citymodels::GeneratorPreset(citymodels::CityPreset::kLod1Stress);
+  const Model m = Build(citymodels::GenerateCity(o));
+  const auto c = canyon::testing::CompareEdgeSetsInSimulation(*m.scene, *m.facets,
+                                                              Eigen::Vector2d::Zero(), 90.0);
+  canyon::testing::PrintEdgeSetComparison("lod1-stress", c);
+  EXPECT_GT(c.tracked[1], 1000u);
+  EXPECT_EQ(c.labels_with_more_diffractions, 0u);
+  EXPECT_LT(c.diffractions_per_signal[1], c.diffractions_per_signal[0]);
+}
+
 }  // namespace
 }  // namespace canyon::sim
