@@ -273,15 +273,21 @@ double AreaHeightCap(const GeneratorOptions& o, double min_e, double max_e, doub
 // The prisms of one LoD1 structure on a footprint (the lot less its setback), from the lot's
 // own stream; names "<name>/<part>". Every length is rounded to the centimetre.
 // `round` counts the passes through the cycle of kinds (it picks the tiered tower's variant).
-void AddLod1Structure(const GeneratorOptions& o, Lod1Structure kind, std::size_t round,
-                      const GeneratedBuilding& lot, std::uint64_t seed,
+void AddLod1Structure(const GeneratorOptions& o,
+                      Lod1Structure kind,
+                      std::size_t round,
+                      const GeneratedBuilding& lot,
+                      std::uint64_t seed,
                       std::vector<GeneratedBuilding>& out) {
   Draws d(seed);
-  const double e0 = lot.min_east_m, e1 = lot.max_east_m, n0 = lot.min_north_m,
-               n1 = lot.max_north_m;
+  const double e0 = lot.min_east_m, e1 = lot.max_east_m, n0 = lot.min_north_m, n1 = lot.max_north_m;
   const double w = e1 - e0, depth = n1 - n0;
-  const auto part = [&](const char* suffix, double min_e, double min_n, double max_e,
-                        double max_n, double height_m) {
+  const auto part = [&](const char* suffix,
+                        double min_e,
+                        double min_n,
+                        double max_e,
+                        double max_n,
+                        double height_m) {
     GeneratedBuilding b = lot;
     b.name = lot.name + "/" + suffix;
     b.min_east_m = Cm(min_e);
@@ -308,8 +314,12 @@ void AddLod1Structure(const GeneratorOptions& o, Lod1Structure kind, std::size_t
         part("tower", e0, n0, e0 + fw * w, n0 + fd * depth, tower_m);
       } else if (variant == 1) {  // inset: the tower's footprint inside the podium's
         part("podium", e0, n0, e1, n1, podium_m);
-        part("tower", e0 + inset_e, n0 + inset_n, std::min(e0 + inset_e + fw * w, e1 - inset_e),
-             std::min(n0 + inset_n + fd * depth, n1 - inset_n), tower_m);
+        part("tower",
+             e0 + inset_e,
+             n0 + inset_n,
+             std::min(e0 + inset_e + fw * w, e1 - inset_e),
+             std::min(n0 + inset_n + fd * depth, n1 - inset_n),
+             tower_m);
       } else {  // straddling: the podium covers the south part, the tower crosses its north wall
         const double podium_north = n0 + 0.6 * depth;
         part("podium", e0, n0, e1, podium_north, podium_m);
@@ -355,10 +365,12 @@ void AddLod1Structure(const GeneratorOptions& o, Lod1Structure kind, std::size_t
   }
 }
 
-constexpr Lod1Structure kLod1Cycle[] = {
-    Lod1Structure::kTieredTower,       Lod1Structure::kTouchingBlocks,
-    Lod1Structure::kOverlappingBlocks, Lod1Structure::kCourtyard,
-    Lod1Structure::kTallBesideLow,     Lod1Structure::kBox};
+constexpr Lod1Structure kLod1Cycle[] = {Lod1Structure::kTieredTower,
+                                        Lod1Structure::kTouchingBlocks,
+                                        Lod1Structure::kOverlappingBlocks,
+                                        Lod1Structure::kCourtyard,
+                                        Lod1Structure::kTallBesideLow,
+                                        Lod1Structure::kBox};
 
 }  // namespace
 
@@ -425,8 +437,12 @@ CityLayout GenerateLayout(const GeneratorOptions& o) {
       b.name = Name(++num_structures);
       const std::size_t first = layout.buildings.size();
       const std::size_t cycle = std::size(kLod1Cycle);
-      AddLod1Structure(o, kLod1Cycle[(num_structures - 1) % cycle], (num_structures - 1) / cycle,
-                       b, structure_seed, layout.buildings);
+      AddLod1Structure(o,
+                       kLod1Cycle[(num_structures - 1) % cycle],
+                       (num_structures - 1) / cycle,
+                       b,
+                       structure_seed,
+                       layout.buildings);
       for (std::size_t k = first; k < layout.buildings.size(); ++k) {
         layout.buildings[k].height_m = std::min(layout.buildings[k].height_m, cap_m);
       }
@@ -463,10 +479,9 @@ void AddRing(const GeneratedBuilding& b, std::int32_t id, CityMesh& mesh) {
   const int base = static_cast<int>(mesh.vertices_enu.size());
   const double oe[4] = {b.min_east_m, b.max_east_m, b.max_east_m, b.min_east_m};
   const double on[4] = {b.min_north_m, b.min_north_m, b.max_north_m, b.max_north_m};
-  const double ie[4] = {b.yard_min_east_m, b.yard_max_east_m, b.yard_max_east_m,
-                        b.yard_min_east_m};
-  const double in[4] = {b.yard_min_north_m, b.yard_min_north_m, b.yard_max_north_m,
-                        b.yard_max_north_m};
+  const double ie[4] = {b.yard_min_east_m, b.yard_max_east_m, b.yard_max_east_m, b.yard_min_east_m};
+  const double in[4] = {
+      b.yard_min_north_m, b.yard_min_north_m, b.yard_max_north_m, b.yard_max_north_m};
   for (const auto* ring : {&oe, &ie}) {
     const double* n = ring == &oe ? on : in;
     for (const double up : {0.0, b.height_m}) {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
-#include <utility>
 #include <unordered_map>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -149,7 +149,8 @@ class ExteriorProbe {
     constexpr int kNumTubeRays = 3 * kNumRays;
     Ray rays[kNumTubeRays];
     int i = 0;
-    for (const double offset_m : {2e-3, 0.5 * options_.exterior_probe_m, options_.exterior_probe_m}) {
+    for (const double offset_m :
+         {2e-3, 0.5 * options_.exterior_probe_m, options_.exterior_probe_m}) {
       for (const double f : kFractions) {
         const double t = f * edge.exterior_angle_rad;
         rays[i].origin_enu = edge.start_enu + offset_m * (std::cos(t) * t0 + std::sin(t) * n0);

@@ -246,14 +246,15 @@ TEST(Generator, Lod1StressHasEveryStructure) {
         ADD_FAILURE() << "two prisms in a one-prism structure: " << a.name;
     }
   }
-  for (const Lod1Structure k :
-       {Lod1Structure::kBox, Lod1Structure::kTieredTower, Lod1Structure::kTouchingBlocks,
-        Lod1Structure::kOverlappingBlocks, Lod1Structure::kCourtyard,
-        Lod1Structure::kTallBesideLow}) {
+  for (const Lod1Structure k : {Lod1Structure::kBox,
+                                Lod1Structure::kTieredTower,
+                                Lod1Structure::kTouchingBlocks,
+                                Lod1Structure::kOverlappingBlocks,
+                                Lod1Structure::kCourtyard,
+                                Lod1Structure::kTallBesideLow}) {
     EXPECT_GE(structures[k], 2) << ToString(k);
   }
-  std::printf("lod1-stress seed 1: %zu prisms, %zu streets;", l.buildings.size(),
-              l.streets.size());
+  std::printf("lod1-stress seed 1: %zu prisms, %zu streets;", l.buildings.size(), l.streets.size());
   for (const auto& [kind, count] : structures) {
     std::printf(" %s %d", std::string(ToString(kind)).c_str(), count);
   }
@@ -310,11 +311,13 @@ TEST(Generator, Lod1PrismsAreClosedSolids) {
   std::vector<double> volume_m3(l.buildings.size(), 0.0);
   std::vector<std::map<std::pair<std::array<double, 3>, std::array<double, 3>>, int>> edges(
       l.buildings.size());
-  const auto key = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+  const auto key = [](const Eigen::Vector3d& v) {
+    return std::array<double, 3>{v.x(), v.y(), v.z()};
+  };
   for (std::size_t t = 0; t < m.NumTriangles(); ++t) {
     const auto b = static_cast<std::size_t>(m.triangle_building[t]);
-    const Eigen::Vector3d p[3] = {testing::Corner(m, t, 0), testing::Corner(m, t, 1),
-                                  testing::Corner(m, t, 2)};
+    const Eigen::Vector3d p[3] = {
+        testing::Corner(m, t, 0), testing::Corner(m, t, 1), testing::Corner(m, t, 2)};
     volume_m3[b] += p[0].dot(p[1].cross(p[2])) / 6.0;
     for (int k = 0; k < 3; ++k) {
       ++edges[b][{key(p[k]), key(p[(k + 1) % 3])}];
@@ -327,7 +330,8 @@ TEST(Generator, Lod1PrismsAreClosedSolids) {
     double area_m2 = (g.max_east_m - g.min_east_m) * (g.max_north_m - g.min_north_m);
     if (g.has_yard) {
       ++rings;
-      area_m2 -= (g.yard_max_east_m - g.yard_min_east_m) * (g.yard_max_north_m - g.yard_min_north_m);
+      area_m2 -=
+          (g.yard_max_east_m - g.yard_min_east_m) * (g.yard_max_north_m - g.yard_min_north_m);
       EXPECT_EQ(testing::UpFacingArea(m, static_cast<std::int32_t>(b)) > area_m2 - 1e-6, true);
     }
     EXPECT_NEAR(volume_m3[b], area_m2 * g.height_m, 1e-6 * area_m2 * g.height_m) << g.name;

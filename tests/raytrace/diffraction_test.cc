@@ -283,8 +283,7 @@ TEST(Diffraction, VerticalCornerEdgeUsesTheLitFaceAsZeroFace) {
 struct LineHits {
   int below = 0, above = 0;  // paths on the vertical line through (x, y), below and above z_m
 };
-LineHits OnVerticalLine(const std::vector<DiffractionPath>& paths, double x, double y,
-                        double z_m) {
+LineHits OnVerticalLine(const std::vector<DiffractionPath>& paths, double x, double y, double z_m) {
   LineHits h;
   for (const DiffractionPath& p : paths) {
     if (std::abs(p.point_enu.x() - x) < 1e-6 && std::abs(p.point_enu.y() - y) < 1e-6) {
@@ -306,15 +305,15 @@ TEST(DiffractionAmongSolids, NoneAtATowerCornerInItsPodiumsWall) {
   const EdgeSet edges = EdgeSet::Build(*scene);
   const AzEl sat{200 * kDegToRad, 10 * kDegToRad};
   const double z_q = 1.5 + std::hypot(10.0, 20.0) * std::tan(10 * kDegToRad);
-  const auto before = FindDiffractions(*scene, mesh_only, Vector3d(30, -20, 1.5), sat,
-                                       MeshFrameOptions());
-  const auto after = FindDiffractions(*scene, edges, Vector3d(30, -20, 1.5), sat,
-                                      MeshFrameOptions());
+  const auto before =
+      FindDiffractions(*scene, mesh_only, Vector3d(30, -20, 1.5), sat, MeshFrameOptions());
+  const auto after =
+      FindDiffractions(*scene, edges, Vector3d(30, -20, 1.5), sat, MeshFrameOptions());
   EXPECT_EQ(OnVerticalLine(before, 20, 0, 8).below, 1);  // the bug
   EXPECT_EQ(OnVerticalLine(after, 20, 0, 8).below, 0);
   // The podium's real corner, seen from 10 m east of it: the same Keller height.
-  const auto real = FindDiffractions(*scene, edges, Vector3d(50, -20, 1.5), sat,
-                                     MeshFrameOptions());
+  const auto real =
+      FindDiffractions(*scene, edges, Vector3d(50, -20, 1.5), sat, MeshFrameOptions());
   ASSERT_EQ(OnVerticalLine(real, 40, 0, 8).below, 1);
   for (const DiffractionPath& p : real) {
     if (std::abs(p.point_enu.x() - 40) < 1e-6) EXPECT_NEAR(p.point_enu.z(), z_q, 1e-9);
@@ -333,18 +332,18 @@ TEST(DiffractionAmongSolids, NoneAtTheSharedCornerOfTouchingBlocks) {
   const EdgeSet edges = EdgeSet::Build(*scene);
   const Vector3d rx(30, -20, 1.5);
   const AzEl low{200 * kDegToRad, 10 * kDegToRad};
-  EXPECT_EQ(OnVerticalLine(FindDiffractions(*scene, mesh_only, rx, low, MeshFrameOptions()), 20,
-                           0, 10)
-                .below,
-            2);  // the bug: a's and b's corners
+  EXPECT_EQ(
+      OnVerticalLine(FindDiffractions(*scene, mesh_only, rx, low, MeshFrameOptions()), 20, 0, 10)
+          .below,
+      2);  // the bug: a's and b's corners
   EXPECT_EQ(
       OnVerticalLine(FindDiffractions(*scene, edges, rx, low, MeshFrameOptions()), 20, 0, 10).below,
       0);
   // 30 deg: Keller point at 1.5 + 22.36 tan(30 deg) = 14.4 m, on a's corner above b.
   const AzEl high{200 * kDegToRad, 30 * kDegToRad};
-  EXPECT_EQ(
-      OnVerticalLine(FindDiffractions(*scene, edges, rx, high, MeshFrameOptions()), 20, 0, 10).above,
-      1);
+  EXPECT_EQ(OnVerticalLine(FindDiffractions(*scene, edges, rx, high, MeshFrameOptions()), 20, 0, 10)
+                .above,
+            1);
 }
 
 // A lone thin wall's top rim as a half-plane (n = 2) when open edges are asked for.

@@ -190,8 +190,7 @@ TEST(Edges, OptionsValidate) {
 
 // The parts of the set's edges on the line through `point` along the axis `axis` (0 = east,
 // 1 = north, 2 = up), as sorted [min, max] coordinates along that axis.
-std::vector<std::pair<double, double>> OnLine(const EdgeSet& set, const Vector3d& point,
-                                              int axis) {
+std::vector<std::pair<double, double>> OnLine(const EdgeSet& set, const Vector3d& point, int axis) {
   std::vector<std::pair<double, double>> parts;
   for (const Edge& e : set.edges) {
     if (!(std::abs(std::abs(e.direction_enu[axis]) - 1.0) < 1e-9)) continue;
@@ -206,7 +205,9 @@ std::vector<std::pair<double, double>> OnLine(const EdgeSet& set, const Vector3d
 }
 
 // One part [lo, hi] to a millimetre (the bisection's resolution is 1 m / 1024).
-void ExpectOnePart(const std::vector<std::pair<double, double>>& parts, double lo, double hi,
+void ExpectOnePart(const std::vector<std::pair<double, double>>& parts,
+                   double lo,
+                   double hi,
                    const char* what) {
   ASSERT_EQ(parts.size(), 1u) << what;
   EXPECT_NEAR(parts[0].first, lo, 1e-3) << what;
@@ -263,8 +264,8 @@ TEST(EdgesAmongSolids, TowerInsideItsPodium) {
   testing::AddBox(mesh, Vector3d(10, 8, 0), Vector3d(25, 20, 150), "tower");
   const auto scene = testing::BuildScene(mesh);
   const EdgeSet set = EdgeSet::Build(*scene);
-  for (const Vector3d& corner : {Vector3d(10, 8, 0), Vector3d(25, 8, 0), Vector3d(25, 20, 0),
-                                 Vector3d(10, 20, 0)}) {
+  for (const Vector3d& corner :
+       {Vector3d(10, 8, 0), Vector3d(25, 8, 0), Vector3d(25, 20, 0), Vector3d(10, 20, 0)}) {
     ExpectOnePart(OnLine(set, corner, 2), 8.0, 150.0, "tower corner");
   }
   // The podium keeps its 12 edges, the tower its 4 roof edges and 4 cut corners; its floor

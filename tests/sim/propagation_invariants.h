@@ -21,8 +21,8 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
-#include <map>
 #include <cstdio>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -34,14 +34,14 @@
 #include "canyon/raytrace/diffraction.h"
 #include "canyon/raytrace/edges.h"
 #include "canyon/raytrace/facets.h"
+#include "canyon/raytrace/los.h"
 #include "canyon/raytrace/reflection.h"
 #include "canyon/raytrace/scene.h"
-#include "canyon/raytrace/los.h"
 #include "canyon/sim/antenna.h"
 #include "canyon/sim/constellation.h"
 #include "canyon/sim/generator.h"
-#include "canyon/sim/receiver_model.h"
 #include "canyon/sim/propagation.h"
+#include "canyon/sim/receiver_model.h"
 
 namespace canyon::testing {
 
@@ -62,10 +62,12 @@ inline Vector3d TriangleAreaVector(const citymodels::CityMesh& mesh, std::uint32
 // five: its roof and walls; a point under an overhang outside has one). Directions that meet
 // nothing vote outside.
 inline bool InsideSolid(const raytrace::Scene& scene, const Vector3d& p_enu) {
-  static const std::array<Vector3d, 6> kDirections = {
-      Vector3d(0.013, 0.021, 1.0).normalized(),   Vector3d(0.019, -0.011, -1.0).normalized(),
-      Vector3d(1.0, 0.31, 0.053).normalized(),    Vector3d(-0.29, 1.0, 0.071).normalized(),
-      Vector3d(-1.0, -0.33, 0.037).normalized(),  Vector3d(0.27, -1.0, -0.043).normalized()};
+  static const std::array<Vector3d, 6> kDirections = {Vector3d(0.013, 0.021, 1.0).normalized(),
+                                                      Vector3d(0.019, -0.011, -1.0).normalized(),
+                                                      Vector3d(1.0, 0.31, 0.053).normalized(),
+                                                      Vector3d(-0.29, 1.0, 0.071).normalized(),
+                                                      Vector3d(-1.0, -0.33, 0.037).normalized(),
+                                                      Vector3d(0.27, -1.0, -0.043).normalized()};
   int back = 0;
   for (const Vector3d& d : kDirections) {
     raytrace::Ray ray;
@@ -102,10 +104,17 @@ inline bool LegEntersBuilding(const raytrace::Scene& scene,
     if (hit->t + past_m < length_m - 0.02 && InsideSolid(scene, a_enu + (hit->t + past_m) * d)) {
       if (where != nullptr) {
         char buf[200];
-        std::snprintf(buf, sizeof buf, ", enters building %s at (%.3f, %.3f, %.3f), %.3f m along",
-                      scene.mesh().building_names[static_cast<std::size_t>(
-                          scene.mesh().triangle_building[hit->triangle])].c_str(),
-                      hit->point_enu.x(), hit->point_enu.y(), hit->point_enu.z(), hit->t);
+        std::snprintf(buf,
+                      sizeof buf,
+                      ", enters building %s at (%.3f, %.3f, %.3f), %.3f m along",
+                      scene.mesh()
+                          .building_names[static_cast<std::size_t>(
+                              scene.mesh().triangle_building[hit->triangle])]
+                          .c_str(),
+                      hit->point_enu.x(),
+                      hit->point_enu.y(),
+                      hit->point_enu.z(),
+                      hit->t);
         *where = buf;
       }
       return true;
@@ -146,19 +155,19 @@ struct InvariantOptions {
   // Exterior probes this far from the edge or face: the air within this distance (less than
   // a quarter of the L1 wavelength, 4.8 cm) must be free for a wedge or a face to count.
   double probe_distance_m = 0.04;
-  int max_examples = 6;            // failures described in InvariantReport::examples
-  bool check_reflections = true;   // false: diffraction paths only
+  int max_examples = 6;           // failures described in InvariantReport::examples
+  bool check_reflections = true;  // false: diffraction paths only
 };
 
 struct InvariantReport {
   std::size_t queries = 0, reflections = 0, diffractions = 0;
-  std::size_t delay_mismatches = 0;    // ray delay != recomputed extra path
-  std::size_t law_violations = 0;      // Keller's law or the law of reflection
-  std::size_t buried_diffractions = 0; // exterior probes of the edge inside a solid
-  std::size_t buried_reflections = 0;  // the air in front of a bounce inside a solid
+  std::size_t delay_mismatches = 0;     // ray delay != recomputed extra path
+  std::size_t law_violations = 0;       // Keller's law or the law of reflection
+  std::size_t buried_diffractions = 0;  // exterior probes of the edge inside a solid
+  std::size_t buried_reflections = 0;   // the air in front of a bounce inside a solid
   std::size_t legs_through_buildings = 0;
   std::size_t amplitudes_above_direct = 0;
-  std::size_t duplicates = 0;          // two paths of one query through the same points
+  std::size_t duplicates = 0;  // two paths of one query through the same points
   double max_amplitude = 0.0;
   double seconds = 0.0;
   std::vector<std::string> examples;
@@ -171,28 +180,50 @@ struct InvariantReport {
   }
   std::string Summary(const std::string& model) const {
     char buf[512];
-    std::snprintf(buf, sizeof buf,
+    std::snprintf(buf,
+                  sizeof buf,
                   "%s: %zu queries, %zu reflections, %zu diffractions (%.2f per query), %.2f s; "
                   "failures: delay %zu, law %zu, buried diffraction %zu, buried reflection %zu, "
                   "leg through a building %zu, amplitude > direct %zu (max |a| %.3f), "
                   "duplicate %zu",
-                  model.c_str(), queries, reflections, diffractions,
+                  model.c_str(),
+                  queries,
+                  reflections,
+                  diffractions,
                   queries ? static_cast<double>(diffractions) / static_cast<double>(queries) : 0.0,
-                  seconds, delay_mismatches, law_violations, buried_diffractions,
-                  buried_reflections, legs_through_buildings, amplitudes_above_direct,
-                  max_amplitude, duplicates);
+                  seconds,
+                  delay_mismatches,
+                  law_violations,
+                  buried_diffractions,
+                  buried_reflections,
+                  legs_through_buildings,
+                  amplitudes_above_direct,
+                  max_amplitude,
+                  duplicates);
     std::string s = buf;
     for (const std::string& e : examples) s += "\n  " + e;
     return s;
   }
 };
 
-inline std::string Describe(const char* what, const Vector3d& p, const Vector3d& rx,
-                            const gnss::AzEl& sat, const std::string& more = "") {
+inline std::string Describe(const char* what,
+                            const Vector3d& p,
+                            const Vector3d& rx,
+                            const gnss::AzEl& sat,
+                            const std::string& more = "") {
   char buf[400];
-  std::snprintf(buf, sizeof buf, "%s at (%.3f, %.3f, %.3f), rx (%.2f, %.2f, %.2f), sat az %.1f el %.1f deg%s",
-                what, p.x(), p.y(), p.z(), rx.x(), rx.y(), rx.z(),
-                sat.azimuth_rad * gnss::kRadToDeg, sat.elevation_rad * gnss::kRadToDeg,
+  std::snprintf(buf,
+                sizeof buf,
+                "%s at (%.3f, %.3f, %.3f), rx (%.2f, %.2f, %.2f), sat az %.1f el %.1f deg%s",
+                what,
+                p.x(),
+                p.y(),
+                p.z(),
+                rx.x(),
+                rx.y(),
+                rx.z(),
+                sat.azimuth_rad * gnss::kRadToDeg,
+                sat.elevation_rad * gnss::kRadToDeg,
                 more.c_str());
   return buf;
 }
@@ -238,8 +269,8 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       for (std::size_t j = i + 1; j < diffractions.size(); ++j) {
         if ((diffractions[i].point_enu - diffractions[j].point_enu).norm() < 1e-3) {
           ++report.duplicates;
-          example(Describe("two diffractions at one point", diffractions[i].point_enu, q.rx_enu,
-                           q.sat));
+          example(Describe(
+              "two diffractions at one point", diffractions[i].point_enu, q.rx_enu, q.sat));
         }
       }
     }
@@ -255,21 +286,26 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
         }
         if (same) {
           ++report.duplicates;
-          example(Describe("two reflections through the same points", a.bounces[0].point_enu,
-                           q.rx_enu, q.sat));
+          example(Describe(
+              "two reflections through the same points", a.bounces[0].point_enu, q.rx_enu, q.sat));
         }
       }
     }
 
     for (const raytrace::ReflectionPath& p : reflections) {
       std::vector<Vector3d> points;
-      for (int i = 0; i < p.order; ++i) points.push_back(p.bounces[static_cast<std::size_t>(i)].point_enu);
+      for (int i = 0; i < p.order; ++i)
+        points.push_back(p.bounces[static_cast<std::size_t>(i)].point_enu);
       const sim::Ray ray = sim::ReflectionRay(p, kL1Hz, q.sat.elevation_rad, antenna, propagation);
       const double extra_m = ExtraPathM(points, q.rx_enu, s);
       if (!(std::abs(ray.delay_m - extra_m) <= options.delay_tolerance_m)) {
         ++report.delay_mismatches;
-        example(Describe("reflection delay", points[0], q.rx_enu, q.sat,
-                         ", delay " + std::to_string(ray.delay_m) + " vs " + std::to_string(extra_m)));
+        example(
+            Describe("reflection delay",
+                     points[0],
+                     q.rx_enu,
+                     q.sat,
+                     ", delay " + std::to_string(ray.delay_m) + " vs " + std::to_string(extra_m)));
       }
       // The law of reflection at each bounce: the incoming direction mirrored in the bounce's
       // plane is the outgoing one; that plane (the facet's, merged from triangles within 0.2
@@ -277,7 +313,8 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       Vector3d incoming = -s;
       for (int i = 0; i < p.order; ++i) {
         const raytrace::Bounce& b = p.bounces[static_cast<std::size_t>(i)];
-        const Vector3d next = i + 1 < p.order ? p.bounces[static_cast<std::size_t>(i + 1)].point_enu : q.rx_enu;
+        const Vector3d next =
+            i + 1 < p.order ? p.bounces[static_cast<std::size_t>(i + 1)].point_enu : q.rx_enu;
         const Vector3d outgoing = (next - b.point_enu).normalized();
         const Vector3d n = TriangleAreaVector(mesh, b.triangle).normalized();
         const Vector3d mirrored = incoming - 2.0 * incoming.dot(b.normal_enu) * b.normal_enu;
@@ -290,8 +327,11 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
         const Vector3d front = n.dot(-incoming) > 0.0 ? n : Vector3d(-n);
         if (InsideSolid(scene, b.point_enu + delta * front)) {
           ++report.buried_reflections;
-        ++report.buried_by_building[mesh.building_names[static_cast<std::size_t>(b.building)]];
-          example(Describe("reflection off a face inside a solid", b.point_enu, q.rx_enu, q.sat,
+          ++report.buried_by_building[mesh.building_names[static_cast<std::size_t>(b.building)]];
+          example(Describe("reflection off a face inside a solid",
+                           b.point_enu,
+                           q.rx_enu,
+                           q.sat,
                            ", triangle " + std::to_string(b.triangle) + " of building " +
                                mesh.building_names[static_cast<std::size_t>(b.building)]));
         }
@@ -311,7 +351,10 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       report.max_amplitude = std::max(report.max_amplitude, a);
       if (!(a <= 1.0 + 1e-9)) {
         ++report.amplitudes_above_direct;
-        example(Describe("reflection above the direct signal", points[0], q.rx_enu, q.sat,
+        example(Describe("reflection above the direct signal",
+                         points[0],
+                         q.rx_enu,
+                         q.sat,
                          ", |a| " + std::to_string(a)));
       }
     }
@@ -322,8 +365,12 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       const double extra_m = ExtraPathM({qp}, q.rx_enu, s);
       if (!(std::abs(ray.delay_m - extra_m) <= options.delay_tolerance_m)) {
         ++report.delay_mismatches;
-        example(Describe("diffraction delay", qp, q.rx_enu, q.sat,
-                         ", delay " + std::to_string(ray.delay_m) + " vs " + std::to_string(extra_m)));
+        example(
+            Describe("diffraction delay",
+                     qp,
+                     q.rx_enu,
+                     q.sat,
+                     ", delay " + std::to_string(ray.delay_m) + " vs " + std::to_string(extra_m)));
       }
       // Keller's law: the diffracted ray makes with the edge the angle the incident one does.
       const raytrace::Edge& edge = edges.edges[p.edge];
@@ -344,7 +391,8 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
       // own planes for 90-degree wedges.
       // The probes stand 1 cm inside the segment when Q is at one of its ends (a vertex, where
       // the wedge stops and the next solid may begin).
-      const double u_probe = std::clamp(u, std::min(0.01, 0.5 * edge.length_m),
+      const double u_probe = std::clamp(u,
+                                        std::min(0.01, 0.5 * edge.length_m),
                                         std::max(edge.length_m - 0.01, 0.5 * edge.length_m));
       const Vector3d probe_base = edge.start_enu + u_probe * e;
       const std::size_t zf = static_cast<std::size_t>(p.zero_face);
@@ -361,37 +409,46 @@ inline InvariantReport CheckPropagationInvariants(const raytrace::Scene& scene,
         ++report.buried_by_building[p.building >= 0
                                         ? mesh.building_names[static_cast<std::size_t>(p.building)]
                                         : std::string("?")];
-        example(Describe("diffraction on an edge whose exterior is inside a solid", qp, q.rx_enu,
-                         q.sat,
-                         ", " + std::to_string(inside) + "/" + std::to_string(probes) +
-                             " probes inside, edge " + std::to_string(p.edge) + " of building " +
-                             (p.building >= 0 ? mesh.building_names[static_cast<std::size_t>(p.building)]
-                                              : std::string("?"))));
+        example(Describe(
+            "diffraction on an edge whose exterior is inside a solid",
+            qp,
+            q.rx_enu,
+            q.sat,
+            ", " + std::to_string(inside) + "/" + std::to_string(probes) + " probes inside, edge " +
+                std::to_string(p.edge) + " of building " +
+                (p.building >= 0 ? mesh.building_names[static_cast<std::size_t>(p.building)]
+                                 : std::string("?"))));
       }
       std::string where;
       if (LegEntersBuilding(scene, qp, q.rx_enu, &where) ||
           LegEntersBuilding(scene, qp, qp + far_m, &where)) {
         ++report.legs_through_buildings;
-        example(Describe("diffraction leg through a building", qp, q.rx_enu, q.sat,
-                         where + ", edge of " + mesh.building_names[static_cast<std::size_t>(p.building)]));
+        example(Describe(
+            "diffraction leg through a building",
+            qp,
+            q.rx_enu,
+            q.sat,
+            where + ", edge of " + mesh.building_names[static_cast<std::size_t>(p.building)]));
       }
       const double a = std::abs(ray.amplitude);
       report.max_amplitude = std::max(report.max_amplitude, a);
       if (!(a <= 1.0 + 1e-9)) {
         ++report.amplitudes_above_direct;
-        example(Describe("diffraction above the direct signal", qp, q.rx_enu, q.sat,
+        example(Describe("diffraction above the direct signal",
+                         qp,
+                         q.rx_enu,
+                         q.sat,
                          ", |a| " + std::to_string(a)));
       }
     }
   }
-  report.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
 
 // Receivers in the streets of a model: points on a grid over centre + [-half, half]^2 at the
-// given heights above z0 whose line up to the sky is clear for 1 km and that are outside every solid,
-// each with satellites at the given elevations and azimuths (rotated per receiver so the set
+// given heights above z0 whose line up to the sky is clear for 1 km and that are outside every
+// solid, each with satellites at the given elevations and azimuths (rotated per receiver so the set
 // covers the sky).
 inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
                                                  const Eigen::Vector2d& centre_enu,
@@ -407,7 +464,8 @@ inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
     for (int j = 0; j < grid; ++j) {
       const double x = centre_enu.x() - half_m + (2.0 * half_m) * (i + 0.5) / grid;
       const double y = centre_enu.y() - half_m + (2.0 * half_m) * (j + 0.5) / grid;
-      const double h = heights_m[static_cast<std::size_t>(index % static_cast<int>(heights_m.size()))];
+      const double h =
+          heights_m[static_cast<std::size_t>(index % static_cast<int>(heights_m.size()))];
       const Vector3d rx(x, y, z0_m + h);
       raytrace::Ray up;
       up.origin_enu = rx;
@@ -434,7 +492,8 @@ inline std::vector<InvariantQuery> StreetQueries(const raytrace::Scene& scene,
 struct EdgeSetComparison {
   std::size_t tracked[2] = {0, 0};
   double diffractions_per_signal[2] = {0, 0};
-  double above_50m_percent[2] = {0, 0}, above_150m_percent[2] = {0, 0}, max_code_error_m[2] = {0, 0};
+  double above_50m_percent[2] = {0, 0}, above_150m_percent[2] = {0, 0},
+         max_code_error_m[2] = {0, 0};
   double seconds[2] = {0, 0};
   std::size_t labels_with_more_diffractions = 0;  // scene > mesh, same receiver, epoch, satellite
 };
@@ -448,7 +507,8 @@ inline EdgeSetComparison CompareEdgeSetsInSimulation(const raytrace::Scene& scen
   for (int i = 0; i < 9 && receivers.size() < 8; ++i) {
     for (int j = 0; j < 9 && receivers.size() < 8; ++j) {
       const Vector3d p(centre_enu.x() - half_m + 2 * half_m * (i + 0.5) / 9,
-                       centre_enu.y() - half_m + 2 * half_m * (j + 0.5) / 9, 1.5);
+                       centre_enu.y() - half_m + 2 * half_m * (j + 0.5) / 9,
+                       1.5);
       raytrace::Ray up;
       up.origin_enu = p;
       up.direction_enu = Vector3d::UnitZ();
@@ -512,11 +572,17 @@ inline EdgeSetComparison CompareEdgeSetsInSimulation(const raytrace::Scene& scen
 
 inline void PrintEdgeSetComparison(const char* model, const EdgeSetComparison& c) {
   for (int k = 0; k < 2; ++k) {
-    std::printf("%s, %s: %zu tracked signals, %.2f diffraction rays per tracked signal, code "
-                "error > 50 m %.2f %%, > 150 m %.2f %%, max %.1f m, %.2f s\n",
-                model, k == 0 ? "EdgeSet::Build(mesh) " : "EdgeSet::Build(scene)", c.tracked[k],
-                c.diffractions_per_signal[k], c.above_50m_percent[k], c.above_150m_percent[k],
-                c.max_code_error_m[k], c.seconds[k]);
+    std::printf(
+        "%s, %s: %zu tracked signals, %.2f diffraction rays per tracked signal, code "
+        "error > 50 m %.2f %%, > 150 m %.2f %%, max %.1f m, %.2f s\n",
+        model,
+        k == 0 ? "EdgeSet::Build(mesh) " : "EdgeSet::Build(scene)",
+        c.tracked[k],
+        c.diffractions_per_signal[k],
+        c.above_50m_percent[k],
+        c.above_150m_percent[k],
+        c.max_code_error_m[k],
+        c.seconds[k]);
   }
 }
 

@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <memory>
 #include <optional>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -63,30 +63,46 @@ void CheckModel(const RealModel& model, int grid) {
   const double ground_m = z[z.size() / 50];
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   const double half_m = 0.3 * std::min(hi.x() - lo.x(), hi.y() - lo.y());
-  const auto queries = StreetQueries(*scene, centre.head<2>(), half_m, grid, ground_m,
-                                     {1.5, 1.5, 12.0, 30.0}, {5.0, 15.0, 35.0, 60.0, 80.0}, 6);
+  const auto queries = StreetQueries(*scene,
+                                     centre.head<2>(),
+                                     half_m,
+                                     grid,
+                                     ground_m,
+                                     {1.5, 1.5, 12.0, 30.0},
+                                     {5.0, 15.0, 35.0, 60.0, 80.0},
+                                     6);
   const auto t3 = std::chrono::steady_clock::now();
   raytrace::DiffractionOptions dopt;
   dopt.los.horizon = raytrace::AzElHorizon::kMesh;
   for (const auto& q : queries) {
-    mesh_only_diffractions += raytrace::FindDiffractions(*scene, mesh_edges, q.rx_enu, q.sat, dopt).size();
+    mesh_only_diffractions +=
+        raytrace::FindDiffractions(*scene, mesh_edges, q.rx_enu, q.sat, dopt).size();
   }
   const auto t4 = std::chrono::steady_clock::now();
   for (const auto& q : queries) raytrace::FindDiffractions(*scene, edges, q.rx_enu, q.sat, dopt);
   const auto t5 = std::chrono::steady_clock::now();
   const auto seconds = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
-  std::printf("%s: EdgeSet::Build(mesh) %.3f s, Build(scene) %.3f s; FindDiffractions %.1f us "
-              "per query with the mesh-only edges (%.2f paths), %.1f us with the scene's\n",
-              model.name, seconds(t0, t1), seconds(t1, t2),
-              1e6 * seconds(t3, t4) / static_cast<double>(queries.size()),
-              static_cast<double>(mesh_only_diffractions) / static_cast<double>(queries.size()),
-              1e6 * seconds(t4, t5) / static_cast<double>(queries.size()));
+  std::printf(
+      "%s: EdgeSet::Build(mesh) %.3f s, Build(scene) %.3f s; FindDiffractions %.1f us "
+      "per query with the mesh-only edges (%.2f paths), %.1f us with the scene's\n",
+      model.name,
+      seconds(t0, t1),
+      seconds(t1, t2),
+      1e6 * seconds(t3, t4) / static_cast<double>(queries.size()),
+      static_cast<double>(mesh_only_diffractions) / static_cast<double>(queries.size()),
+      1e6 * seconds(t4, t5) / static_cast<double>(queries.size()));
   const InvariantReport r = CheckPropagationInvariants(*scene, facets, edges, queries);
-  std::printf("%s\n  ground %.2f m, edges %zu (mesh only: %zu; %zu removed, %zu cut, %.1f m of "
-              "%zu)\n",
-              r.Summary(model.name).c_str(), ground_m, edges.edges.size(),
-              mesh_edges.edges.size(), edges.num_buried_removed, edges.num_buried_cut,
-              edges.buried_length_m, mesh_edges.edges.size());
+  std::printf(
+      "%s\n  ground %.2f m, edges %zu (mesh only: %zu; %zu removed, %zu cut, %.1f m of "
+      "%zu)\n",
+      r.Summary(model.name).c_str(),
+      ground_m,
+      edges.edges.size(),
+      mesh_edges.edges.size(),
+      edges.num_buried_removed,
+      edges.num_buried_cut,
+      edges.buried_length_m,
+      mesh_edges.edges.size());
   // The same diffraction checks with the edges of EdgeSet::Build(mesh), which knows one solid
   // at a time: what failed before issue 16 (printed, not asserted).
   canyon::testing::InvariantOptions mesh_only;
@@ -94,10 +110,13 @@ void CheckModel(const RealModel& model, int grid) {
   mesh_only.max_examples = 0;
   const InvariantReport before =
       CheckPropagationInvariants(*scene, facets, mesh_edges, queries, mesh_only);
-  std::printf("  with EdgeSet::Build(mesh): %zu diffractions, %zu on buried edges, %zu legs "
-              "through buildings, %zu duplicates\n",
-              before.diffractions, before.buried_diffractions, before.legs_through_buildings,
-              before.duplicates);
+  std::printf(
+      "  with EdgeSet::Build(mesh): %zu diffractions, %zu on buried edges, %zu legs "
+      "through buildings, %zu duplicates\n",
+      before.diffractions,
+      before.buried_diffractions,
+      before.legs_through_buildings,
+      before.duplicates);
   EXPECT_GT(r.queries, 200u);
   EXPECT_GT(r.diffractions, 100u);
   EXPECT_EQ(r.delay_mismatches, 0u);
@@ -113,16 +132,14 @@ TEST(PropagationInvariantsRealData, HongKongTst) {
   constexpr char kPath[] = "hk-tst-model/tst_enu.obj";
   CANYON_REQUIRE_SHARED_DATA(kPath);
   // The mesh's local metres refer to this point (docs/validation.md, "Issue 5").
-  CheckModel({"hk-tst", kPath, gnss::Geodetic{22.2998 * kDegToRad, 114.1782 * kDegToRad, 0.0}},
-             12);
+  CheckModel({"hk-tst", kPath, gnss::Geodetic{22.2998 * kDegToRad, 114.1782 * kDegToRad, 0.0}}, 12);
 }
 
 TEST(PropagationInvariantsRealData, Munich) {
   constexpr char kPath[] = "munich-osm-mesh/munich.xml";
   CANYON_REQUIRE_SHARED_DATA(kPath);
   // The scene's estimated geographic origin (NOTES.md there); only the ENU orientation matters.
-  CheckModel({"munich", kPath, gnss::Geodetic{48.1381 * kDegToRad, 11.5761 * kDegToRad, 0.0}},
-             11);
+  CheckModel({"munich", kPath, gnss::Geodetic{48.1381 * kDegToRad, 11.5761 * kDegToRad, 0.0}}, 11);
 }
 
 // The simulator on TST and Munich with the mesh-only and the scene's edges (figures for
@@ -136,8 +153,8 @@ void CompareInSimulation(const RealModel& model, double half_m) {
   const auto scene = raytrace::Scene::Build(mesh.value, &error);
   ASSERT_NE(scene, nullptr) << error;
   const raytrace::FacetSet facets = raytrace::FacetSet::Build(scene->mesh());
-  const auto c = canyon::testing::CompareEdgeSetsInSimulation(*scene, facets,
-                                                              Eigen::Vector2d::Zero(), half_m);
+  const auto c =
+      canyon::testing::CompareEdgeSetsInSimulation(*scene, facets, Eigen::Vector2d::Zero(), half_m);
   canyon::testing::PrintEdgeSetComparison(model.name, c);
   EXPECT_GT(c.tracked[1], 1000u);
   EXPECT_EQ(c.labels_with_more_diffractions, 0u);
@@ -148,8 +165,8 @@ TEST(PropagationInvariantsRealData, SimulatorOnTstAndMunichWithBothEdgeSets) {
   constexpr char kMunich[] = "munich-osm-mesh/munich.xml";
   CANYON_REQUIRE_SHARED_DATA(kTst);
   CANYON_REQUIRE_SHARED_DATA(kMunich);
-  CompareInSimulation({"hk-tst", kTst, gnss::Geodetic{22.2998 * kDegToRad, 114.1782 * kDegToRad, 0.0}},
-                      150.0);
+  CompareInSimulation(
+      {"hk-tst", kTst, gnss::Geodetic{22.2998 * kDegToRad, 114.1782 * kDegToRad, 0.0}}, 150.0);
   CompareInSimulation(
       {"munich", kMunich, gnss::Geodetic{48.1381 * kDegToRad, 11.5761 * kDegToRad, 0.0}}, 300.0);
 }

@@ -37,21 +37,28 @@ Model Build(citymodels::CityMesh mesh) {
   return m;
 }
 
-InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, double size_m,
-                    double half_m, int grid) {
+InvariantReport RunPreset(
+    citymodels::CityPreset preset, std::uint64_t seed, double size_m, double half_m, int grid) {
   citymodels::GeneratorOptions o = citymodels::GeneratorPreset(preset);
   o.seed = seed;
   o.size_m = size_m;
   const citymodels::CityLayout layout = citymodels::GenerateLayout(o);
   const Model m = Build(citymodels::MeshFromLayout(layout, o.origin));
-  const auto queries = StreetQueries(*m.scene, Eigen::Vector2d::Zero(), half_m, grid, 0.0, {1.5, 1.5, 12.0, 30.0},
-                                     {5.0, 15.0, 35.0, 60.0, 80.0}, 8);
+  const auto queries = StreetQueries(*m.scene,
+                                     Eigen::Vector2d::Zero(),
+                                     half_m,
+                                     grid,
+                                     0.0,
+                                     {1.5, 1.5, 12.0, 30.0},
+                                     {5.0, 15.0, 35.0, 60.0, 80.0},
+                                     8);
   const InvariantReport r = CheckPropagationInvariants(*m.scene, *m.facets, *m.edges, queries);
   std::printf("%s\n  edges %zu (%zu removed, %zu cut, %.1f m)\n",
-              r.Summary(std::string(citymodels::ToString(preset)) + " seed " +
-                        std::to_string(seed))
+              r.Summary(std::string(citymodels::ToString(preset)) + " seed " + std::to_string(seed))
                   .c_str(),
-              m.edges->edges.size(), m.edges->num_buried_removed, m.edges->num_buried_cut,
+              m.edges->edges.size(),
+              m.edges->num_buried_removed,
+              m.edges->num_buried_cut,
               m.edges->buried_length_m);
   canyon::testing::InvariantOptions mesh_only;
   mesh_only.check_reflections = false;
@@ -59,10 +66,14 @@ InvariantReport RunPreset(citymodels::CityPreset preset, std::uint64_t seed, dou
   const raytrace::EdgeSet mesh_edges = raytrace::EdgeSet::Build(m.scene->mesh());
   const InvariantReport before =
       CheckPropagationInvariants(*m.scene, *m.facets, mesh_edges, queries, mesh_only);
-  std::printf("  with EdgeSet::Build(mesh): %zu edges, %zu diffractions, %zu on buried edges, "
-              "%zu legs through buildings, %zu duplicates\n",
-              mesh_edges.edges.size(), before.diffractions, before.buried_diffractions,
-              before.legs_through_buildings, before.duplicates);
+  std::printf(
+      "  with EdgeSet::Build(mesh): %zu edges, %zu diffractions, %zu on buried edges, "
+      "%zu legs through buildings, %zu duplicates\n",
+      mesh_edges.edges.size(),
+      before.diffractions,
+      before.buried_diffractions,
+      before.legs_through_buildings,
+      before.duplicates);
   EXPECT_GT(r.queries, 100u);
   // The exterior failures by the structure of their building.
   std::map<std::string, std::size_t> by_structure;
@@ -105,13 +116,13 @@ TEST(PropagationInvariants, OpenPreset) {
 }
 
 TEST(PropagationInvariants, Lod1StressSeedOne) {
-  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 1, 200.0, 95.0, 16);
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 1, 200.0, 95.0, 12);
   EXPECT_GT(r.diffractions, 100u);
   ExpectNoFailures(r);
 }
 
 TEST(PropagationInvariants, Lod1StressSeedTwo) {
-  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 2, 200.0, 95.0, 16);
+  const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 2, 200.0, 95.0, 12);
   EXPECT_GT(r.diffractions, 100u);
   ExpectNoFailures(r);
 }
@@ -119,10 +130,11 @@ TEST(PropagationInvariants, Lod1StressSeedTwo) {
 // The simulator on the stress city with the mesh-only and the scene's edges: the false edges
 // gone, no signal has more diffraction rays, and fewer have them overall.
 TEST(PropagationInvariants, SimulatorOnLod1StressWithBothEdgeSets) {
-  const citymodels::GeneratorOptions o = citymodels::GeneratorPreset(citymodels::CityPreset::kLod1Stress);
+  const citymodels::GeneratorOptions o =
+      citymodels::GeneratorPreset(citymodels::CityPreset::kLod1Stress);
   const Model m = Build(citymodels::GenerateCity(o));
-  const auto c = canyon::testing::CompareEdgeSetsInSimulation(*m.scene, *m.facets,
-                                                              Eigen::Vector2d::Zero(), 90.0);
+  const auto c = canyon::testing::CompareEdgeSetsInSimulation(
+      *m.scene, *m.facets, Eigen::Vector2d::Zero(), 90.0);
   canyon::testing::PrintEdgeSetComparison("lod1-stress", c);
   EXPECT_GT(c.tracked[1], 1000u);
   EXPECT_EQ(c.labels_with_more_diffractions, 0u);

@@ -93,9 +93,8 @@ std::optional<CitySource> ParseGeneratedModel(const std::string& model, std::str
   CitySource c;
   c.kind = CitySource::Kind::kGenerated;
   if (parts.empty() || parts.size() > 3 || !citymodels::CityPresetFromString(parts[0])) {
-    *error =
-        "--model: expected gen:PRESET[:SEED[:SIZE_M]] with PRESET " +
-        citymodels::CityPresetNames() + ", got '" + model + "'";
+    *error = "--model: expected gen:PRESET[:SEED[:SIZE_M]] with PRESET " +
+             citymodels::CityPresetNames() + ", got '" + model + "'";
     return c;
   }
   c.preset = parts[0];

@@ -263,7 +263,8 @@ void RegisterModel(CLI::App& app, CommandRegistry& registry) {
       "generate",
       "Generate a procedural city (street grid, box buildings, seeded heights) and write it as "
       "Wavefront OBJ with its origin in the header.");
-  generate->add_option("--preset", gen_args->preset, "hongkong | manhattan | open | lod1-stress")->required();
+  generate->add_option("--preset", gen_args->preset, "hongkong | manhattan | open | lod1-stress")
+      ->required();
   generate->add_option("--seed", gen_args->seed, "the same seed gives the same city")
       ->capture_default_str();
   generate->add_option("--size-m",

@@ -39,8 +39,8 @@ std::optional<CityPreset> CityPresetFromString(std::string_view name);
 // "hongkong, manhattan, open or lod1-stress", for messages.
 std::string CityPresetNames();
 // Every preset, in the order of the enum.
-inline constexpr CityPreset kAllCityPresets[] = {CityPreset::kHongKong, CityPreset::kManhattan,
-                                                 CityPreset::kOpen, CityPreset::kLod1Stress};
+inline constexpr CityPreset kAllCityPresets[] = {
+    CityPreset::kHongKong, CityPreset::kManhattan, CityPreset::kOpen, CityPreset::kLod1Stress};
 
 // A closed interval [min, max] to draw from uniformly (min == max: that value).
 struct Range {
