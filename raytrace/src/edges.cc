@@ -219,6 +219,88 @@ std::vector<std::pair<double, double>> ExteriorParts(const ExteriorProbe& probe,
   return parts;
 }
 
+// Merges coincident pieces: edges of different solids on one line with the same two face
+// normals whose spans overlap or touch (the bottom edges of two overlapping boxes with a common
+// front, which share no vertex, so the merge of EdgeSet::Build(mesh) does not see them) become
+// one edge over the union of their spans; otherwise each would give the same diffraction path.
+// Lines are grouped by their sign-normalised direction and their point nearest the origin,
+// quantized to 1e-4 and 1 mm. Returns the number of edges merged away.
+std::size_t MergeCoincident(std::vector<Edge>& edges, double cos_merge) {
+  struct Key {
+    std::int64_t v[6];
+    bool operator==(const Key&) const = default;
+  };
+  struct KeyHash {
+    std::size_t operator()(const Key& k) const {
+      std::size_t h = 0;
+      for (const std::int64_t x : k.v) h = h * 1000003u ^ static_cast<std::size_t>(x);
+      return h;
+    }
+  };
+  std::unordered_map<Key, std::vector<std::size_t>, KeyHash> lines;
+  std::vector<Eigen::Vector3d> dirs(edges.size());
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    Eigen::Vector3d e = (edges[i].end_enu - edges[i].start_enu).normalized();
+    for (int k = 0; k < 3; ++k) {
+      if (std::abs(e[k]) > 1e-9) {
+        if (e[k] < 0.0) e = -e;
+        break;
+      }
+    }
+    dirs[i] = e;
+    const Eigen::Vector3d c = edges[i].start_enu - edges[i].start_enu.dot(e) * e;
+    Key key;
+    for (int k = 0; k < 3; ++k) {
+      key.v[k] = std::llround(e[k] * 1e4);
+      key.v[3 + k] = std::llround(c[k] * 1e3);
+    }
+    lines[key].push_back(i);
+  }
+  std::vector<char> gone(edges.size(), 0);
+  std::size_t merged = 0;
+  for (auto& [key, list] : lines) {
+    if (list.size() < 2) continue;
+    const Eigen::Vector3d& e = dirs[list.front()];
+    const auto span = [&](std::size_t i) {
+      const double a = edges[i].start_enu.dot(e), b = edges[i].end_enu.dot(e);
+      return std::pair<double, double>(std::min(a, b), std::max(a, b));
+    };
+    std::sort(list.begin(), list.end(),
+              [&](std::size_t a, std::size_t b) { return span(a).first < span(b).first; });
+    for (std::size_t x = 0; x < list.size(); ++x) {
+      const std::size_t i = list[x];
+      if (gone[i]) continue;
+      for (std::size_t y = x + 1; y < list.size(); ++y) {
+        const std::size_t j = list[y];
+        if (gone[j]) continue;
+        const auto [i0, i1] = span(i);
+        const auto [j0, j1] = span(j);
+        if (j0 > i1 + 1e-6) break;  // sorted by start: no later piece reaches i
+        const bool same_faces =
+            edges[i].open == edges[j].open &&
+            edges[i].face_normal_enu[0].dot(edges[j].face_normal_enu[0]) >= cos_merge &&
+            edges[i].face_normal_enu[1].dot(edges[j].face_normal_enu[1]) >= cos_merge;
+        if (!same_faces) continue;
+        // Extend i over j along i's own direction.
+        const Eigen::Vector3d dir = (edges[i].end_enu - edges[i].start_enu).normalized();
+        const double lo = std::min(i0, j0), hi = std::max(i1, j1);
+        const Eigen::Vector3d base = edges[i].start_enu - edges[i].start_enu.dot(e) * e;
+        const bool forward = dir.dot(e) > 0.0;
+        edges[i].start_enu = base + (forward ? lo : hi) * e;
+        edges[i].end_enu = base + (forward ? hi : lo) * e;
+        gone[j] = 1;
+        ++merged;
+      }
+    }
+  }
+  std::size_t out = 0;
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    if (!gone[i]) edges[out++] = edges[i];
+  }
+  edges.resize(out);
+  return merged;
+}
+
 }  // namespace
 
 EdgeSet EdgeSet::Build(const Scene& scene, const EdgeOptions& options) {
@@ -250,6 +332,7 @@ EdgeSet EdgeSet::Build(const Scene& scene, const EdgeOptions& options) {
     ++(parts.empty() ? set.num_buried_removed : set.num_buried_cut);
   }
   set.edges = std::move(kept);
+  set.num_coincident_merged = MergeCoincident(set.edges, std::cos(options.merge_angle_rad));
   Finish(set);
   return set;
 }

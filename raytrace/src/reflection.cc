@@ -508,7 +508,26 @@ std::vector<ReflectionPath> FindReflections(const Scene& scene,
       paths.begin(), paths.end(), [](const ReflectionPath& a, const ReflectionPath& b) {
         return a.extra_path_m < b.extra_path_m;
       });
-  return paths;
+  // One path per geometry: coplanar faces of two solids that overlap (two blocks with a common
+  // front that share no vertex, so their faces are separate facets) give the same bounce twice.
+  // Such paths have the same points, hence the same extra path; keep the first.
+  constexpr double kSamePointM = 1e-3;
+  std::vector<ReflectionPath> unique;
+  unique.reserve(paths.size());
+  for (const ReflectionPath& p : paths) {
+    bool seen = false;
+    for (auto it = unique.rbegin(); !seen && it != unique.rend(); ++it) {
+      if (!(p.extra_path_m - it->extra_path_m <= 2.0 * kSamePointM)) break;
+      bool same = it->order == p.order;
+      for (int k = 0; same && k < p.order; ++k) {
+        const auto i = static_cast<std::size_t>(k);
+        same = (it->bounces[i].point_enu - p.bounces[i].point_enu).norm() < kSamePointM;
+      }
+      seen = same;
+    }
+    if (!seen) unique.push_back(p);
+  }
+  return unique;
 }
 
 }  // namespace canyon::raytrace

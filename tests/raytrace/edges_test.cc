@@ -295,6 +295,21 @@ TEST(EdgesAmongSolids, TouchingBlocksWithCoplanarFronts) {
   ExpectOnePart(OnLine(set, Vector3d(40, 0, 0), 2), 0.0, 10.0, "b's south-east corner");
 }
 
+// Two overlapping blocks with a common south front: their bottom front edges overlap on one
+// line with the same two faces but share no vertex; Build(scene) makes them one edge (two
+// would give the same diffraction path twice).
+TEST(EdgesAmongSolids, CoincidentEdgesOfTwoSolidsAreOne) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(10, 10, 20), "a");
+  testing::AddBox(mesh, Vector3d(5, 0, 0), Vector3d(15, 10, 30), "b");
+  const auto scene = testing::BuildScene(mesh);
+  EXPECT_EQ(OnLine(EdgeSet::Build(mesh), Vector3d(0, 0, 0), 0).size(), 2u);
+  const EdgeSet set = EdgeSet::Build(*scene);
+  ExpectOnePart(OnLine(set, Vector3d(0, 0, 0), 0), 0.0, 15.0, "bottom front edge");
+  ExpectOnePart(OnLine(set, Vector3d(0, 10, 0), 0), 0.0, 15.0, "bottom back edge");
+  EXPECT_EQ(set.num_coincident_merged, 2u);
+}
+
 // Two blocks whose footprints overlap at a corner: each one's edges inside the other go.
 TEST(EdgesAmongSolids, OverlappingBlocks) {
   CityMesh mesh;

@@ -11,6 +11,7 @@
 
 #include "canyon/gnss/constants.h"
 #include "propagation_test_meshes.h"
+#include "test_meshes.h"
 #include "reflection_reference.h"
 
 namespace canyon::raytrace {
@@ -101,6 +102,26 @@ TEST(Reflection, SingleVerticalWallClosedForm) {
 
 // Any azimuth: the extra path is 2 h cos(theta_i) with h the receiver's distance from the
 // plane and cos(theta_i) = n . s, here for an oblique wall and oblique satellites.
+// Two overlapping blocks with a common south front that share no vertex (issue 16): their
+// fronts are two facets in one plane, and the bounce where they overlap was found on each. One
+// surface, one path; where only one block's front is, one path too.
+TEST(Reflection, CoplanarFrontsOfOverlappingBlocksReflectOnce) {
+  CityMesh mesh;
+  testing::AddBox(mesh, Vector3d(0, 0, 0), Vector3d(10, 10, 20), "a");
+  testing::AddBox(mesh, Vector3d(5, 0, 0), Vector3d(15, 10, 30), "b");
+  const auto scene = testing::BuildScene(mesh);
+  const FacetSet facets = FacetSet::Build(mesh);
+  const AzEl sat{kPi, 30 * kDegToRad};
+  const double d = 12.0;
+  for (const double x : {2.5, 7.5, 12.5}) {
+    const auto paths = FindReflections(*scene, facets, Vector3d(x, -d, 1.5), sat,
+                                       MeshFrameOptions());
+    ASSERT_EQ(paths.size(), 1u) << x;
+    EXPECT_NEAR(paths[0].extra_path_m, 2 * d * std::cos(sat.elevation_rad), 1e-9);
+    EXPECT_NEAR(paths[0].bounces[0].point_enu.y(), 0.0, 1e-9);
+  }
+}
+
 TEST(Reflection, ObliqueWallAndSatellite) {
   CityMesh mesh;
   // A wall through (0, 30) running 30 deg north of east, front to the south-east.

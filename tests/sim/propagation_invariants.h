@@ -81,9 +81,10 @@ inline bool InsideSolid(const raytrace::Scene& scene, const Vector3d& p_enu) {
 }
 
 // True when the open segment a -> b enters a building: a surface it meets between 2 cm from
-// either end is followed by a point inside a solid at least 5 mm behind that surface's plane
-// (a leg that grazes a face or an edge, or runs within a few degrees of a wall that is not
-// quite planar, stays outside at that depth).
+// either end is followed by a point at least 5 mm behind that surface's plane that is inside a
+// solid with a 5 mm margin all round (the point and four points 5 mm off it across the leg). A
+// leg that grazes a face or an edge, runs within a few degrees of a wall that is not quite
+// planar, or runs in the plane of a wall (the streets of a generated grid line up) stays out.
 inline bool LegEntersBuilding(const raytrace::Scene& scene,
                               const Vector3d& a_enu,
                               const Vector3d& b_enu,
@@ -101,7 +102,11 @@ inline bool LegEntersBuilding(const raytrace::Scene& scene,
     if (!hit) return false;
     const Vector3d n = TriangleAreaVector(scene.mesh(), hit->triangle).normalized();
     const double past_m = std::max(0.02, 0.005 / std::max(std::abs(d.dot(n)), 1e-6));
-    if (hit->t + past_m < length_m - 0.02 && InsideSolid(scene, a_enu + (hit->t + past_m) * d)) {
+    const Vector3d p = a_enu + (hit->t + past_m) * d;
+    const Vector3d u = d.unitOrthogonal(), v = d.cross(u);
+    const auto inside = [&](const Vector3d& x) { return InsideSolid(scene, x); };
+    if (hit->t + past_m < length_m - 0.02 && inside(p) && inside(p + 0.005 * u) &&
+        inside(p - 0.005 * u) && inside(p + 0.005 * v) && inside(p - 0.005 * v)) {
       if (where != nullptr) {
         char buf[200];
         std::snprintf(buf,

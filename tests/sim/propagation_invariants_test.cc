@@ -3,6 +3,7 @@
 // overlapping prisms, touching blocks with coplanar shared walls, overlapping blocks,
 // courtyards, 200+ m towers beside 5-10 m podiums). Receivers in the streets at 1.5 m and
 // higher, satellites from 5 to 80 degrees all round. docs/raytrace.md, "Invariants".
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -96,6 +97,71 @@ void ExpectNoFailures(const InvariantReport& r) {
   EXPECT_EQ(r.legs_through_buildings, 0u);
   EXPECT_EQ(r.amplitudes_above_direct, 0u);
   EXPECT_EQ(r.duplicates, 0u);
+}
+
+void AddBox(citymodels::CityMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const std::int32_t b = mesh.AddBuilding("box" + std::to_string(mesh.NumBuildings()));
+  using V = Eigen::Vector3d;
+  const auto quad = [&](const V& a, const V& c, const V& d, const V& e) {
+    mesh.AddTriangle(a, c, d, b, citymodels::Material::kConcrete);
+    mesh.AddTriangle(a, d, e, b, citymodels::Material::kConcrete);
+  };
+  const double x0 = lo.x(), y0 = lo.y(), z0 = lo.z(), x1 = hi.x(), y1 = hi.y(), z1 = hi.z();
+  quad(V(x0, y0, z0), V(x0, y0, z1), V(x0, y1, z1), V(x0, y1, z0));  // -x
+  quad(V(x1, y0, z0), V(x1, y1, z0), V(x1, y1, z1), V(x1, y0, z1));  // +x
+  quad(V(x0, y0, z0), V(x1, y0, z0), V(x1, y0, z1), V(x0, y0, z1));  // -y
+  quad(V(x0, y1, z0), V(x0, y1, z1), V(x1, y1, z1), V(x1, y1, z0));  // +y
+  quad(V(x0, y0, z0), V(x0, y1, z0), V(x1, y1, z0), V(x1, y0, z0));  // floor
+  quad(V(x0, y0, z1), V(x1, y0, z1), V(x1, y1, z1), V(x0, y1, z1));  // roof
+}
+
+// The test's own tools against closed forms, so that they can fail: the inside test on two
+// overlapping boxes, the leg test through, along and beside a box, and the extra path of a
+// single wall reflection, 2 d cos(el) (plane wave, vertical wall at horizontal distance d, the
+// satellite's azimuth normal to the wall).
+TEST(PropagationInvariants, TheCheckersAgainstClosedForms) {
+  using V = Eigen::Vector3d;
+  citymodels::CityMesh mesh;
+  AddBox(mesh, V(0, 0, 0), V(10, 10, 20));
+  AddBox(mesh, V(5, 0, 0), V(15, 10, 30));  // overlaps the first
+  const Model m = Build(mesh);
+  using canyon::testing::InsideSolid;
+  using canyon::testing::LegEntersBuilding;
+  EXPECT_TRUE(InsideSolid(*m.scene, V(2, 5, 5)));
+  EXPECT_TRUE(InsideSolid(*m.scene, V(7, 5, 5)));    // inside both
+  EXPECT_TRUE(InsideSolid(*m.scene, V(12, 5, 25)));  // above the first, inside the second
+  EXPECT_FALSE(InsideSolid(*m.scene, V(2, 5, 25)));
+  EXPECT_FALSE(InsideSolid(*m.scene, V(20, 5, 5)));
+  EXPECT_FALSE(InsideSolid(*m.scene, V(7, -0.01, 5)));
+  EXPECT_TRUE(LegEntersBuilding(*m.scene, V(-5, 5, 5), V(25, 5, 5)));
+  EXPECT_TRUE(LegEntersBuilding(*m.scene, V(2, -5, 25), V(12, 15, 25)));
+  EXPECT_FALSE(LegEntersBuilding(*m.scene, V(-5, 0, 5), V(25, 0, 5)));  // in the front plane
+  EXPECT_FALSE(LegEntersBuilding(*m.scene, V(-5, -1, 5), V(25, -1, 5)));
+  EXPECT_FALSE(LegEntersBuilding(*m.scene, V(1, 5, 20.5), V(4.5, 5, 20.5)));  // over the roof
+  EXPECT_TRUE(LegEntersBuilding(*m.scene, V(1, 5, 20.5), V(8, 5, 20.5)));  // into the second
+  // A wall y = 0 facing south, the receiver d = 12 m south of it at 1.5 m, the satellite due
+  // south at el: the bounce at height 1.5 + d tan(el) on the wall.
+  const double d = 12.0;
+  for (const double el_deg : {5.0, 30.0, 60.0}) {
+    const gnss::AzEl sat{gnss::kPi, el_deg * gnss::kDegToRad};
+    const V rx(3, -d, 1.5);
+    const V bounce(3, 0, 1.5 + d * std::tan(sat.elevation_rad));
+    EXPECT_NEAR(canyon::testing::ExtraPathM({bounce}, rx, gnss::EnuUnitFromAzEl(sat)),
+                2 * d * std::cos(sat.elevation_rad), 1e-9);
+    // raytrace finds that path on the first box's south wall, and the checks pass on it.
+    raytrace::ReflectionOptions ro;
+    ro.los.horizon = raytrace::AzElHorizon::kMesh;
+    const V rx_box(7.5, -d, 1.5);
+    const auto paths = raytrace::FindReflections(*m.scene, *m.facets, rx_box, sat, ro);
+    ASSERT_FALSE(paths.empty()) << el_deg;
+    EXPECT_NEAR(paths[0].extra_path_m, 2 * d * std::cos(sat.elevation_rad), 1e-9);
+  }
+  const auto report = CheckPropagationInvariants(
+      *m.scene, *m.facets, *m.edges,
+      {{V(7.5, -12, 1.5), {gnss::kPi, 30 * gnss::kDegToRad}},
+       {V(25, 5, 1.5), {0.5 * gnss::kPi, 10 * gnss::kDegToRad}}});
+  EXPECT_GT(report.reflections + report.diffractions, 0u);
+  EXPECT_EQ(report.failures(), 0u) << report.Summary("two boxes");
 }
 
 TEST(PropagationInvariants, HongKongPreset) {

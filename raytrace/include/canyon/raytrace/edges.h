@@ -81,8 +81,9 @@ struct EdgeSet {
   // Extracts the wedge edges of `mesh`, each mesh on its own: no knowledge of other solids
   // (EdgeOptions::remove_buried is not applied). Asserts valid options.
   static EdgeSet Build(const citymodels::CityMesh& mesh, const EdgeOptions& options = {});
-  // The wedge edges of scene.mesh(), less their buried parts when options.remove_buried (the
-  // set the diffraction search should use). Asserts valid options.
+  // The wedge edges of scene.mesh(), less their buried parts when options.remove_buried, and
+  // coincident edges of different solids merged into one (the set the diffraction search
+  // should use). Asserts valid options.
   static EdgeSet Build(const Scene& scene, const EdgeOptions& options = {});
 
   std::vector<Edge> edges;
@@ -101,6 +102,9 @@ struct EdgeSet {
   std::size_t num_buried_removed = 0;
   std::size_t num_buried_cut = 0;
   double buried_length_m = 0.0;
+  // EdgeSet::Build(scene): edges of different solids on one line with the same faces, whose
+  // spans overlap or touch, merged into one (each would give the same diffraction path).
+  std::size_t num_coincident_merged = 0;
 };
 
 }  // namespace canyon::raytrace
