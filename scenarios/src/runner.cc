@@ -220,6 +220,7 @@ sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec) {
   if (!spec.ray_combination.empty()) {
     m.correlator.combination = *sim::RayCombinationFromString(spec.ray_combination);
   }
+  if (!spec.dll_peak.empty()) m.correlator.follow_acquired_peak = spec.dll_peak == "acquired";
   return m;
 }
 
@@ -262,6 +263,8 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
   o.models.atmosphere_residuals = scenario.models.atmosphere_residuals;
   o.models.noise = scenario.models.noise;
   o.elevation_mask_rad = scenario.models.elevation_mask_rad;
+  o.propagation.materials.facade_roughness_m = scenario.models.facade_roughness_m;
+  o.propagation.diffraction.materials.facade_roughness_m = scenario.models.facade_roughness_m;
   o.seed = scenario.seed;
   o.threads = options.threads;
   if (const std::string invalid = o.Validate(); !invalid.empty()) {
