@@ -43,9 +43,11 @@ struct EdgeOptions {
   // the wedge's exterior sector. The sample is buried when one of them meets a surface within
   // exterior_probe_m (another solid's face continues or crowds the wedge: two touching blocks
   // with coplanar fronts, a podium's roof edge along its tower's wall), or when the first
-  // surface three of them meet is seen from behind (the point is inside another solid: a
-  // tower's corner inside its podium). Runs of buried samples are cut out, their ends found by
-  // bisection to exterior_sample_m / 1024.
+  // surfaces met along the bisector and at 0.2 and 0.8 of the sector are all seen from behind
+  // (the point is inside another solid: a tower's corner inside its podium). Runs of buried
+  // samples are cut out, their ends found by bisection to exterior_sample_m / 1024. An edge
+  // whose ends and middle pass and along which 21 rays parallel to it, up to exterior_probe_m
+  // off it in the sector, meet nothing is kept whole without sampling.
   bool remove_buried = true;
   // 5 cm: a quarter of the L1 wavelength; a neighbour closer than that leaves no free wedge.
   double exterior_probe_m = 0.05;
