@@ -3,6 +3,10 @@
 // (salient) wedge, such as the roof edges between a wall and a flat roof and the vertical
 // corners of a building. Collinear pieces of one edge with the same two face planes are merged,
 // so a diffraction point on a vertex between two pieces is found exactly once.
+// Built from a Scene, the parts of edges whose exterior is not air are removed: real LoD1 data
+// stacks the tiers of a building as overlapping prisms and sets blocks side by side, so a mesh
+// edge of one solid may lie inside another solid or where another solid's face continues one of
+// its faces (docs/raytrace.md, "Edges among several solids").
 // Built once per mesh; immutable afterwards and safe to share between threads.
 #pragma once
 
@@ -15,6 +19,7 @@
 
 #include "canyon/citymodels/city_mesh.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/raytrace/scene.h"
 
 namespace canyon::raytrace {
 
@@ -31,6 +36,22 @@ struct EdgeOptions {
   // Edges with a single triangle (the rim of an open surface, such as a lone wall) become
   // half-planes (n = 2). Off by default: the rim of a ground plane or a cut-out model is no edge.
   bool include_open_edges = false;
+
+  // EdgeSet::Build(scene) only: keep only the parts of each (closed-wedge) edge whose exterior
+  // is air. The edge is sampled every exterior_sample_m; at each sample, rays leave a point
+  // 1 mm off the edge along the bisector of its face normals in seven directions spread over
+  // the wedge's exterior sector. The sample is buried when one of them meets a surface within
+  // exterior_probe_m (another solid's face continues or crowds the wedge: two touching blocks
+  // with coplanar fronts, a podium's roof edge along its tower's wall), or when the first
+  // surfaces met along the bisector and at 0.2 and 0.8 of the sector are all seen from behind
+  // (the point is inside another solid: a tower's corner inside its podium). Runs of buried
+  // samples are cut out, their ends found by bisection to exterior_sample_m / 1024. An edge
+  // whose ends and middle pass and along which 21 rays parallel to it, up to exterior_probe_m
+  // off it in the sector, meet nothing is kept whole without sampling.
+  bool remove_buried = true;
+  // 5 cm: a quarter of the L1 wavelength; a neighbour closer than that leaves no free wedge.
+  double exterior_probe_m = 0.05;
+  double exterior_sample_m = 0.25;
 
   // "" or a message naming the first invalid member.
   std::string Validate() const;
@@ -59,8 +80,13 @@ struct Edge {
 };
 
 struct EdgeSet {
-  // Extracts the wedge edges of `mesh`. Asserts valid options.
+  // Extracts the wedge edges of `mesh`, each mesh on its own: no knowledge of other solids
+  // (EdgeOptions::remove_buried is not applied). Asserts valid options.
   static EdgeSet Build(const citymodels::CityMesh& mesh, const EdgeOptions& options = {});
+  // The wedge edges of scene.mesh(), less their buried parts when options.remove_buried, and
+  // coincident edges of different solids merged into one (the set the diffraction search
+  // should use). Asserts valid options.
+  static EdgeSet Build(const Scene& scene, const EdgeOptions& options = {});
 
   std::vector<Edge> edges;
   // Per edge: its midpoint (x, y, z) and half length (w), metres. A compact copy for the
@@ -73,6 +99,14 @@ struct EdgeSet {
   std::size_t num_non_manifold = 0;
   std::size_t num_inconsistent_winding = 0;
   std::size_t num_concave = 0;
+  // EdgeOptions::remove_buried: edges removed whole, edges cut into (fewer or more) pieces, and
+  // the length removed (m).
+  std::size_t num_buried_removed = 0;
+  std::size_t num_buried_cut = 0;
+  double buried_length_m = 0.0;
+  // EdgeSet::Build(scene): edges of different solids on one line with the same faces, whose
+  // spans overlap or touch, merged into one (each would give the same diffraction path).
+  std::size_t num_coincident_merged = 0;
 };
 
 }  // namespace canyon::raytrace
