@@ -22,8 +22,12 @@ struct Diagnostic {
   int line = 0;         // 1-based; 0 when the problem is not tied to a line
   std::string field;    // e.g. "C1C of G07", "RINEX VERSION / TYPE", "receivers[2].lat_deg"
   std::string message;  // what was expected and what was found
+  // Binary inputs (UBX, RTCM 3): the offset of the frame or byte concerned, from 0; -1 when
+  // the input is text (then `line` locates it).
+  long long byte = -1;
 
-  // "file:line: field: message" (the line is omitted when 0).
+  // "file:line: field: message" (the line is omitted when 0); binary inputs
+  // "file:byte OFFSET: field: message".
   std::string ToString() const;
   friend bool operator==(const Diagnostic&, const Diagnostic&) = default;
 };
@@ -54,6 +58,13 @@ class DiagnosticSink {
   // A deviation the reader repaired: a warning, or an error when strict.
   void Warn(int line, std::string field, std::string message) {
     Warn(Diagnostic{file_, line, std::move(field), std::move(message)});
+  }
+  // The same for a binary input, located by byte offset.
+  void AddAtByte(long long byte, std::string field, std::string message) {
+    errors_.push_back(Diagnostic{file_, 0, std::move(field), std::move(message), byte});
+  }
+  void WarnAtByte(long long byte, std::string field, std::string message) {
+    Warn(Diagnostic{file_, 0, std::move(field), std::move(message), byte});
   }
   void Warn(Diagnostic diagnostic) {
     (strict_ ? errors_ : warnings_).push_back(std::move(diagnostic));
