@@ -149,6 +149,7 @@ struct DecodedMsm {
 struct LockHistory {
   GpsTime time;
   LockTimeRange lock;
+  bool slip = false;  // the verdict at `time`
 };
 
 class Rtcm3Decoder {
@@ -487,6 +488,8 @@ class Rtcm3Decoder {
   bool Slip(const SatId& sat, char band, char attribute, const GpsTime& t, LockTimeRange lock) {
     const auto key = std::make_tuple(sat, band, attribute);
     const auto it = locks_.find(key);
+    // The same signal of the same epoch again (an MSM6 and an MSM7 of one epoch): its verdict.
+    if (it != locks_.end() && it->second.time == t) return it->second.slip;
     // The first phase of a signal in the stream starts a new ambiguity: flagged, as in the UBX
     // decoder.
     bool slip = it == locks_.end();
@@ -497,7 +500,7 @@ class Rtcm3Decoder {
         slip = true;
       }
     }
-    locks_[key] = LockHistory{t, lock};
+    locks_[key] = LockHistory{t, lock, slip};
     return slip;
   }
 
@@ -636,7 +639,7 @@ class Rtcm3Decoder {
       }
       if (cnr[i] > 0.0) m.cn0_dbhz = cnr[i];
       m.quality.lock_time_s = lock_range.min_ms * 1e-3;
-      if (!m.pseudorange_m && !m.phase_cycles && !m.doppler_hz) continue;
+      if (!m.pseudorange_m && !m.phase_cycles && !m.doppler_hz && !m.cn0_dbhz) continue;
       d.signals.push_back(std::move(m));
     }
     chain_.push_back(std::move(d));

@@ -362,6 +362,8 @@ class UbxDecoder {
     }
     const GpsTime t = GpsTime::FromWeekTow(week, tow_s);
     last_time_ = t;
+    legacy_previous_phase_ = std::move(legacy_current_phase_);
+    legacy_current_phase_.clear();
     for (int i = 0; i < num_sv; ++i) {
       const std::size_t m = 8 + 24 * static_cast<std::size_t>(i);
       const auto sat = LegacySat(U1(p, m + 20));
@@ -382,9 +384,11 @@ class UbxDecoder {
       if (mes_qi >= 4 && std::isfinite(doppler)) s.doppler_hz = doppler;
       if (mes_qi >= 5 && cp != 0.0 && std::isfinite(cp)) {
         s.phase_cycles = cp;
-        // The RINEX LLI the receiver gives, and the first phase of a signal flagged as in RAWX.
-        const bool first = legacy_seen_.insert(*sat).second;
-        s.phase_lli = static_cast<std::uint8_t>((lli & 0x3) | (first ? 1 : 0));
+        // The RINEX LLI the receiver gives; a phase after an epoch without one (or the first)
+        // starts a new ambiguity, flagged as in RAWX.
+        const bool new_phase = !legacy_previous_phase_.count(*sat);
+        legacy_current_phase_.insert(*sat);
+        s.phase_lli = static_cast<std::uint8_t>((lli & 0x3) | (new_phase ? 1 : 0));
       }
       if (cno > 0) s.cn0_dbhz = cno;
       if (!s.pseudorange_m && !s.phase_cycles && !s.doppler_hz) {
@@ -574,7 +578,7 @@ class UbxDecoder {
   ObsBuilder log_builder_;
   BroadcastNavDecoder nav_;
   std::map<std::tuple<SatId, char, char>, LockState> locks_;
-  std::set<SatId> legacy_seen_;
+  std::set<SatId> legacy_previous_phase_, legacy_current_phase_;
   std::string receiver_type_, receiver_version_;
 };
 

@@ -86,9 +86,10 @@ struct ObsCompareOptions {
   // Largest difference counted as equal, per type, in the units of the file (F14.3 both sides:
   // one unit of the last digit).
   double tolerance = 0.001 + 1e-7;
-  // RTKLIB 2.4.3's MSM decoder adds 3 to the loss-of-lock indicator for a half-cycle ambiguity
-  // (`lossoflock + (half ? 3 : 0)`), so a slip with an unresolved half cycle becomes 4 (and the
-  // first-epoch flag makes 5): read bit 2 as "slip and half cycle" when set.
+  // RTKLIB 2.4.3's MSM decoder adds 3 to the loss-of-lock indicator for an unresolved half
+  // cycle (`lossoflock + (half ? 3 : 0)`): 3 is a half cycle without a loss of lock, 4 a loss of
+  // lock with a half cycle (5 with the flag convbin adds to a first phase), 1 a loss of lock.
+  // Read that way when set.
   bool convbin_lli_sum = false;
 };
 
@@ -275,7 +276,10 @@ inline ObsComparison CompareObs(const gnss::ObsData& canyon,
     d.canyon_half = (pa.lli & 2) != 0;
     d.convbin_slip = (pb.lli & 1) != 0;
     d.convbin_half = (pb.lli & 2) != 0;
-    if (options.convbin_lli_sum && (pb.lli & 4) != 0) d.convbin_slip = d.convbin_half = true;
+    if (options.convbin_lli_sum) {
+      d.convbin_half = pb.lli >= 3;
+      d.convbin_slip = pb.lli == 1 || pb.lli >= 4;
+    }
     if (d.canyon_slip != d.convbin_slip || d.canyon_half != d.convbin_half) {
       r.lli_differences.push_back(d);
     }
