@@ -5,11 +5,12 @@
 # model and ray-tracing stack (assimp, PROJ, Embree, OpenCV: ~150 shared libraries) to
 # `canyon-city`, installed beside it, the way git runs its git-<command> programs. The figures
 # of `canyon plot` (canyon::plot, OpenCV) run there too (docs/decisions/0005).
-add_library(canyon_tool_support STATIC src/report.cc)
+add_library(canyon_tool_support STATIC src/report.cc src/obs_input.cc)
 target_include_directories(canyon_tool_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(canyon_tool_support PUBLIC canyon::gnss CLI11::CLI11)
 
-add_executable(canyon src/main.cc src/solve_command.cc src/ephemeris_command.cc)
+add_executable(canyon src/main.cc src/solve_command.cc src/ephemeris_command.cc
+                      src/convert_command.cc)
 target_compile_definitions(canyon PRIVATE CANYON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(canyon PRIVATE canyon_tool_support canyon::gnss canyon::sim)
 # canyon::sim carries the 3D libraries for the simulator; `canyon` uses only its constellation

@@ -27,6 +27,7 @@
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/generator.h"
 #include "commands.h"
+#include "obs_input.h"
 #include "report.h"
 
 namespace canyon::tools {
@@ -41,6 +42,7 @@ struct AgentArgs {
   std::string scenario_path, receiver;
   std::string obs_path;
   std::vector<std::string> nav_paths;
+  std::string date;  // --date YYYY-MM-DD for RTCM streams
   double speed = 1.0;
   int epochs = 0;
   std::optional<double> start_at_unix_s;
@@ -72,15 +74,13 @@ std::string CheckUsage(const AgentArgs& a) {
   if (const std::string bad = dds::ValidateId(a.id, "--id"); !bad.empty()) return bad;
   if (a.scenario_path.empty() == a.obs_path.empty()) {
     return "give the observations as exactly one of --scenario FILE [--receiver ID] and --obs "
-           "FILE --nav FILE...";
-  }
-  if (!a.obs_path.empty() && a.nav_paths.empty()) {
-    return "--obs: the broadcast ephemerides too, --nav FILE...";
+           "FILE [--nav FILE...]";
   }
   if (!a.obs_path.empty() && !a.receiver.empty()) return "--receiver: only with --scenario";
   if (!a.scenario_path.empty() && !a.nav_paths.empty()) {
     return "--nav: the scenario names its own ephemerides";
   }
+  if (!a.scenario_path.empty() && !a.date.empty()) return "--date: only with --obs";
   if (!(a.speed > 0.0 && std::isfinite(a.speed))) return "--speed: must be > 0";
   if (a.epochs < 0) return "--epochs: must be >= 0 (0 = all)";
   if (a.start_at_unix_s && !(*a.start_at_unix_s > 0.0 && std::isfinite(*a.start_at_unix_s))) {
@@ -161,27 +161,35 @@ int ScenarioRecording(const AgentArgs& a, agent::ReceiverRecording& rec) {
   return kExitOk;
 }
 
-// A RINEX recording and its broadcast ephemerides.
+// A recording (RINEX, u-blox UBX, RTCM 3 or Android GnssLogger: docs/formats.md) and its
+// broadcast ephemerides (the --nav files and the ones the log carries).
 int RinexRecording(const AgentArgs& a, agent::ReceiverRecording& rec) {
-  gnss::RinexObsReadOptions obs_options;
-  obs_options.strict = a.strict;
-  gnss::RinexNavReadOptions nav_options;
-  nav_options.strict = a.strict;
-  auto obs = gnss::ReadRinexObsFile(a.obs_path, obs_options);
-  auto nav = gnss::ReadRinexNavFiles(a.nav_paths, nav_options);
-  PrintWarnings(obs.warnings);
-  PrintWarnings(nav.warnings);
-  if (!obs.ok() || !nav.ok()) {
-    PrintErrors(obs.errors);
-    PrintErrors(nav.errors);
-    std::cerr << kCmd << ": " << obs.errors.size() + nav.errors.size()
+  std::optional<gnss::GpsTime> date;
+  if (const std::string usage = ParseDateOption(a.date, date); !usage.empty()) {
+    std::cerr << kCmd << ": " << usage << '\n';
+    return kExitUsage;
+  }
+  ObservationInput input = ReadObservationInput(a.obs_path, a.nav_paths, a.strict, date);
+  PrintWarnings(input.warnings);
+  if (!input.errors.empty()) {
+    PrintErrors(input.errors);
+    std::cerr << kCmd << ": " << input.errors.size()
               << " error(s) in the input files; nothing published\n";
     return kExitDataError;
   }
+  if (input.nav.NumEphemerides() == 0) {
+    if (a.nav_paths.empty()) {
+      std::cerr << kCmd << ": --obs: the broadcast ephemerides too, --nav FILE... (" << a.obs_path
+                << " carries none)\n";
+      return kExitUsage;
+    }
+    std::cerr << kCmd << ": no ephemerides in the --nav files\n";
+    return kExitDataError;
+  }
   rec.name = a.obs_path;
-  rec.receiver_model = obs.value.header.receiver_type.substr(0, dds::kReceiverModelCapacity);
-  rec.obs = std::move(obs.value);
-  rec.nav = std::move(nav.value);
+  rec.receiver_model = input.obs.header.receiver_type.substr(0, dds::kReceiverModelCapacity);
+  rec.obs = std::move(input.obs);
+  rec.nav = std::move(input.nav);
   return kExitOk;
 }
 
@@ -409,8 +417,14 @@ void RegisterAgent(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--receiver",
                   args->receiver,
                   "the scenario's receiver to publish (default: the one named like --id)");
-  sub->add_option("--obs", args->obs_path, "RINEX observation file to replay");
-  sub->add_option("--nav", args->nav_paths, "RINEX navigation file(s) of --obs");
+  sub->add_option("--obs,--replay",
+                  args->obs_path,
+                  "recording to replay: RINEX, u-blox UBX, RTCM 3 or Android GnssLogger (found "
+                  "from the content)");
+  sub->add_option("--nav",
+                  args->nav_paths,
+                  "RINEX navigation file(s) of --obs (optional when it carries ephemerides)");
+  sub->add_option("--date", args->date, "YYYY-MM-DD: the day of an RTCM 3 stream, if needed");
   sub->add_option("--speed", args->speed, "replay speed: 10 = ten times real time")
       ->capture_default_str();
   sub->add_option("--epochs", args->epochs, "only the first N epochs (0 = all)")

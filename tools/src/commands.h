@@ -37,11 +37,13 @@ class CommandRegistry {
 };
 
 // The input options shared by every subcommand that reads RINEX or city-model files (solve,
-// model info, skymask, errormap, simulate, run, agent, server, live), registered here once:
+// model info, skymask, errormap, simulate, run, agent, server, live, convert), registered here
+// once:
 // --strict. Call after the Register* functions.
 void AddInputOptions(CLI::App& app, CommandRegistry& registry);
 
 void RegisterSolve(CLI::App& app, CommandRegistry& registry);
+void RegisterConvert(CLI::App& app, CommandRegistry& registry);  // receiver logs -> RINEX
 void RegisterDemo(CLI::App& app, CommandRegistry& registry);
 void RegisterModel(CLI::App& app, CommandRegistry& registry);    // model info | generate
 void RegisterSkymask(CLI::App& app, CommandRegistry& registry);

@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
   app.fallthrough(false);
   canyon::tools::CommandRegistry registry;
   canyon::tools::RegisterSolve(app, registry);
+  canyon::tools::RegisterConvert(app, registry);
   canyon::tools::RegisterEphemeris(app, registry);
   // Listed here for --help; they run in canyon-city (forwarded above before parsing).
   app.add_subcommand("model", "City models: info about a file, generate a procedural city");

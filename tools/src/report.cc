@@ -23,7 +23,8 @@ void AddInputOptions(CLI::App& app, CommandRegistry& registry) {
                                                 {"run", ""},
                                                 {"agent", ""},
                                                 {"server", ""},
-                                                {"live", ""}};
+                                                {"live", ""},
+                                                {"convert", ""}};
   for (const auto& path : kReading) {
     CLI::App* sub = nullptr;
     try {
@@ -35,7 +36,8 @@ void AddInputOptions(CLI::App& app, CommandRegistry& registry) {
     sub->add_flag("--strict",
                   registry.mutable_input().strict,
                   "refuse input files with deviations from their format that the readers would "
-                  "repair with a warning (docs/rinex.md, docs/citymodels.md: Deviations)");
+                  "repair with a warning (docs/rinex.md, docs/citymodels.md, docs/formats.md: "
+                  "Deviations)");
   }
 }
 

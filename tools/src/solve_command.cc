@@ -4,20 +4,24 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/frames.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/gnss/spp.h"
 #include "commands.h"
+#include "obs_input.h"
 #include "report.h"
 #include "solve_aided.h"
 
@@ -27,6 +31,7 @@ namespace {
 struct SolveArgs {
   std::string obs_path;
   std::vector<std::string> nav_paths;
+  std::string date;  // --date YYYY-MM-DD for RTCM streams
   std::string method = "wls-fde";
   std::string weighting = "elevation";
   double elevation_mask_deg = 15.0;
@@ -50,6 +55,53 @@ struct SolveArgs {
 };
 
 bool IsFgoMethod(const std::string& method) { return method == "fgo" || method == "sdm-fgo"; }
+
+// The CSV with the receiver's own fix nearest each epoch (within half a second) appended: its
+// source, position and its horizontal and vertical distance from canyon's (m, in the
+// east-north-up frame of the fix).
+std::string WithReceiverFixColumns(const std::string& csv,
+                                   const std::vector<gnss::SppSolution>& solutions,
+                                   const std::vector<gnss::ReceiverFix>& fixes) {
+  std::istringstream in(csv);
+  std::ostringstream out;
+  std::string line;
+  std::size_t row = 0;
+  char buf[256];
+  while (std::getline(in, line)) {
+    out << line;
+    if (row == 0) {
+      out << ",receiver_fix_source,receiver_fix_lat_deg,receiver_fix_lon_deg,receiver_fix_height_m,"
+             "receiver_fix_horizontal_m,receiver_fix_vertical_m";
+    } else if (row - 1 < solutions.size()) {
+      const gnss::SppSolution& s = solutions[row - 1];
+      const gnss::ReceiverFix* best = nullptr;
+      for (const gnss::ReceiverFix& f : fixes) {
+        if (f.valid && std::abs(f.time - s.time) <= 0.5 &&
+            (!best || std::abs(f.time - s.time) < std::abs(best->time - s.time))) {
+          best = &f;
+        }
+      }
+      if (!best) {
+        out << ",,,,,,";
+      } else {
+        std::snprintf(buf, sizeof buf, ",%s,%.9f,%.9f,%.4f", best->source.c_str(), best->lat_deg,
+                      best->lon_deg, best->height_m);
+        out << buf;
+        if (gnss::HasPosition(s.status)) {
+          const auto frame = gnss::LocalEnuFrame::AtEcef(best->pos_ecef);
+          const Eigen::Vector3d d = frame.EnuFromEcef(s.rx_pos_ecef);
+          std::snprintf(buf, sizeof buf, ",%.3f,%.3f", std::hypot(d.x(), d.y()), d.z());
+          out << buf;
+        } else {
+          out << ",,";
+        }
+      }
+    }
+    out << '\n';
+    ++row;
+  }
+  return out.str();
+}
 
 // Builds SppOptions from the arguments; "" or a usage message.
 std::string MakeOptions(const SolveArgs& a, bool weighting_given, gnss::SppOptions& o) {
@@ -127,26 +179,42 @@ int RunSolve(const SolveArgs& a, bool weighting_given, const AidedSolveHooks& ho
   if (NeedsCityModel(a.method)) inputs.push_back(a.aided.model_path);
   if (const int missing = CheckInputsExist(inputs); missing != kExitOk) return missing;
 
-  gnss::RinexObsReadOptions obs_options;
-  obs_options.strict = a.strict;
-  gnss::RinexNavReadOptions nav_options;
-  nav_options.strict = a.strict;
-  const auto obs = gnss::ReadRinexObsFile(a.obs_path, obs_options);
-  const auto nav = gnss::ReadRinexNavFiles(a.nav_paths, nav_options);
-  PrintWarnings(obs.warnings);
-  PrintWarnings(nav.warnings);
-  const std::size_t warnings = obs.warnings.size() + nav.warnings.size();
+  std::optional<gnss::GpsTime> date;
+  if (const std::string usage = ParseDateOption(a.date, date); !usage.empty()) {
+    std::cerr << "canyon solve: " << usage << '\n';
+    return kExitUsage;
+  }
+  // The observations in any format (docs/formats.md), the log's own ephemerides with the files'.
+  ObservationInput input = ReadObservationInput(a.obs_path, a.nav_paths, a.strict, date);
+  PrintWarnings(input.warnings);
+  const std::size_t warnings = input.warnings.size();
   // The model too, so that every input's errors are reported in one run.
   const std::vector<gnss::Diagnostic> model_errors =
       NeedsCityModel(a.method) ? hooks.load_model(a.aided) : std::vector<gnss::Diagnostic>{};
-  if (!obs.ok() || !nav.ok() || !model_errors.empty()) {
-    PrintErrors(obs.errors);
-    PrintErrors(nav.errors);
+  if (!input.errors.empty() || !model_errors.empty()) {
+    PrintErrors(input.errors);
     PrintErrors(model_errors);
-    std::cerr << "canyon solve: " << obs.errors.size() + nav.errors.size() + model_errors.size()
+    std::cerr << "canyon solve: " << input.errors.size() + model_errors.size()
               << " input error(s); nothing solved\n";
     return kExitDataError;
   }
+  if (input.nav.NumEphemerides() == 0) {
+    std::cerr << "canyon solve: no ephemerides: " << a.obs_path
+              << (a.nav_paths.empty() ? " carries none; give --nav FILE"
+                                      : " and the --nav files hold none")
+              << '\n';
+    return a.nav_paths.empty() ? kExitUsage : kExitDataError;
+  }
+  if (!a.quiet && input.format != gnss::ReceiverFormat::kRinex) {
+    std::cerr << "canyon solve: " << a.obs_path << " read as "
+              << gnss::ToString(input.format) << ": " << input.log_summary
+              << (input.log_ephemerides > 0
+                      ? "; " + std::to_string(input.log_ephemerides) + " ephemerides from the log"
+                      : "")
+              << '\n';
+  }
+  const gnss::ObsData& obs_data = input.obs;
+  const gnss::NavData& nav_data = input.nav;
 
   Progress progress("solving", a.quiet);
   const auto on_progress = [&progress](std::size_t done, std::size_t total) {
@@ -154,12 +222,12 @@ int RunSolve(const SolveArgs& a, bool weighting_given, const AidedSolveHooks& ho
   };
   const gnss::SppSolver solver(options);
   AidedSolveOutput aided_output;
-  if (aided) aided_output = hooks.solve(a.aided, options, obs.value, nav.value, on_progress);
+  if (aided) aided_output = hooks.solve(a.aided, options, obs_data, nav_data, on_progress);
   const std::vector<gnss::SppSolution> solutions =
       aided ? std::move(aided_output.solutions)
             : gnss::SolveObservations(solver,
-                                      obs.value,
-                                      nav.value,
+                                      obs_data,
+                                      nav_data,
                                       gnss::SignalPreferences::SingleFrequencyDefaults(),
                                       on_progress);
   progress.Finish();
@@ -187,7 +255,10 @@ int RunSolve(const SolveArgs& a, bool weighting_given, const AidedSolveHooks& ho
                  std::to_string(options.elevation_mask_rad * gnss::kRadToDeg) + " deg");
   info.insert(info.end(), aided_output.info.begin(), aided_output.info.end());
   pos.WriteHeader(info);
-  gnss::CsvWriter csv(csv_file);
+  // The CSV is written through a buffer so that the receiver's own fixes (UBX NAV-PVT, Android
+  // Fix rows) can be added as comparison columns.
+  std::ostringstream csv_text;
+  gnss::CsvWriter csv(csv_text);
   if (csv_file.is_open()) csv.WriteHeader();
 
   SolveSummary summary;
@@ -199,6 +270,10 @@ int RunSolve(const SolveArgs& a, bool weighting_given, const AidedSolveHooks& ho
     if (nmea_file.is_open() && gnss::HasPosition(s.status)) nmea_file << gnss::NmeaGga(s) << "\r\n";
   }
   pos_out->flush();
+  if (csv_file.is_open()) {
+    csv_file << (input.fixes.empty() ? csv_text.str()
+                                     : WithReceiverFixColumns(csv_text.str(), solutions, input.fixes));
+  }
   if (!a.quiet) {
     std::cerr << "canyon solve: " << summary.ToString()
               << (warnings > 0 ? "; " + WarningCount(warnings) : "") << '\n';
@@ -325,11 +400,18 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry, AidedSolveHooks hoo
       "Single-point positioning (LS, WLS, WLS with FDE) of a RINEX observation file with "
       "broadcast ephemerides, or shadow matching and NLOS exclusion with a city model; writes "
       "an RTKLIB .pos (stdout by default), NMEA GGA and CSV.");
-  sub->add_option("--obs", args->obs_path, "RINEX observation file (2.10-4.00)")->required();
+  sub->add_option("--obs",
+                  args->obs_path,
+                  "observations: RINEX 2.10-4.00, u-blox UBX, RTCM 3 or Android GnssLogger (the "
+                  "format is found from the content, docs/formats.md)")
+      ->required();
   sub->add_option("--nav",
                   args->nav_paths,
-                  "RINEX navigation file(s) (2.x GPS/GLONASS, 3.x, 4.00); repeat for several")
-      ->required();
+                  "RINEX navigation file(s) (2.x GPS/GLONASS, 3.x, 4.00); repeat for several; "
+                  "optional when --obs carries ephemerides (UBX SFRBX, RTCM 1019/1020/...)");
+  sub->add_option("--date",
+                  args->date,
+                  "YYYY-MM-DD: the day of an RTCM 3 stream whose week nothing in it gives");
   sub->add_option("--method",
                   args->method,
                   "ls | wls | wls-fde | fgo | sdm | sdm-ne-wls | sdm-fgo (the sdm ones with --model)")
