@@ -6,6 +6,8 @@ namespace canyon::gnss::scan {
 
 Found MatchUbx(std::span<const std::uint8_t> bytes, std::size_t pos) {
   const std::size_t left = bytes.size() - pos;
+  // A stream cut right after the first sync character is a cut frame too.
+  if (left == 1 && bytes[pos] == 0xB5) return {Match::kTruncated, 1};
   if (left < 2 || bytes[pos] != 0xB5 || bytes[pos + 1] != 0x62) return {};
   if (left < 6) return {Match::kTruncated, left};
   const std::size_t length = binary::U2(bytes, pos + 4);
