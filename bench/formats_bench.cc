@@ -4,12 +4,7 @@
 // rinex --out DIR --nav-out` and `convbin -r FMT -v 3.04 -od -os -o OBS -n NAV FILE`: start-up,
 // decoding and writing), with the peak resident memory of each child (wait4 -> ru_maxrss).
 // convbin reads no GnssLogger text: the Android log has canyon's figures only.
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 
-#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -24,19 +19,21 @@
 #include "canyon/gnss/rtcm3.h"
 #include "canyon/gnss/time.h"
 #include "canyon/gnss/ubx.h"
+#include "child_run.h"
 #include "shared_datasets.h"
-
-extern char** environ;
 
 namespace {
 
 using canyon::gnss::ReceiverFormat;
 
-std::string Shared(const std::string& rel) { return std::string(CANYON_SHARED_DATA_DIR) + "/" + rel; }
+std::string Shared(const std::string& rel) {
+  return std::string(CANYON_SHARED_DATA_DIR) + "/" + rel;
+}
 
 std::vector<std::uint8_t> Slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in),
+                                   std::istreambuf_iterator<char>());
 }
 
 // The largest log of each format in receiver-formats/ (NOTES.md).
@@ -47,12 +44,21 @@ struct Case {
   std::string convbin_tr;      // convbin -tr for RTCM
   std::string date;            // canyon --date for RTCM
 };
-const Case kUbx = {"receiver-formats/ubx/pygnssutils/pygpsdata_testobsdata.log", ReceiverFormat::kUbx,
-                   "ubx", "", ""};
+const Case kUbx = {"receiver-formats/ubx/pygnssutils/pygpsdata_testobsdata.log",
+                   ReceiverFormat::kUbx,
+                   "ubx",
+                   "",
+                   ""};
 const Case kRtcm = {"receiver-formats/rtcm/gnss-converters/week-rollover-STR24.rtcm3",
-                    ReceiverFormat::kRtcm3, "rtcm3", "2018/07/14 23:50:00", "2018-07-14"};
+                    ReceiverFormat::kRtcm3,
+                    "rtcm3",
+                    "2018/07/14 23:50:00",
+                    "2018-07-14"};
 const Case kAndroid = {"receiver-formats/android/2023-09-07-18-59-us-ca_pixel7pro/gnss_log.txt",
-                       ReceiverFormat::kAndroid, "", "", ""};
+                       ReceiverFormat::kAndroid,
+                       "",
+                       "",
+                       ""};
 
 void BM_Decode(benchmark::State& state, const Case& c) {
   const std::string path = Shared(c.rel);
@@ -67,11 +73,16 @@ void BM_Decode(benchmark::State& state, const Case& c) {
   for (auto _ : state) {
     canyon::gnss::Parsed<canyon::gnss::ReceiverLog> r;
     switch (c.format) {
-      case ReceiverFormat::kUbx: r = canyon::gnss::DecodeUbx(bytes, "bench", options); break;
-      case ReceiverFormat::kRtcm3: r = canyon::gnss::DecodeRtcm3(bytes, "bench", options); break;
+      case ReceiverFormat::kUbx:
+        r = canyon::gnss::DecodeUbx(bytes, "bench", options);
+        break;
+      case ReceiverFormat::kRtcm3:
+        r = canyon::gnss::DecodeRtcm3(bytes, "bench", options);
+        break;
       default:
         r = canyon::gnss::DecodeAndroidGnssLog(
-            std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), "bench",
+            std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()),
+            "bench",
             options);
         break;
     }
@@ -81,35 +92,6 @@ void BM_Decode(benchmark::State& state, const Case& c) {
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations() * bytes.size()));
   state.counters["file_MB"] = static_cast<double>(bytes.size()) * 1e-6;
   state.counters["epochs"] = static_cast<double>(epochs);
-}
-
-struct RunStats {
-  double wall_s = 0.0;
-  long max_rss_kb = 0;
-  int status = -1;
-};
-
-// Spawns argv with stdout/stderr to /dev/null and waits, reading the child's peak RSS.
-RunStats Run(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  RunStats r;
-  if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) != 0) return r;
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.max_rss_kb = usage.ru_maxrss;
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return r;
 }
 
 void BM_ConvertVsConvbin(benchmark::State& state, const Case& c) {
@@ -122,14 +104,31 @@ void BM_ConvertVsConvbin(benchmark::State& state, const Case& c) {
   const double mb = static_cast<double>(std::filesystem::file_size(path)) * 1e-6;
   const auto dir = std::filesystem::temp_directory_path() / "canyon-formats-bench";
   std::filesystem::create_directories(dir);
-  std::vector<std::string> canyon = {CANYON_BINARY, "convert", path, "--to", "rinex", "--out",
-                                     dir.string(), "--nav-out", "-q", "--name", "canyon"};
+  std::vector<std::string> canyon = {CANYON_BINARY,
+                                     "convert",
+                                     path,
+                                     "--to",
+                                     "rinex",
+                                     "--out",
+                                     dir.string(),
+                                     "--nav-out",
+                                     "-q",
+                                     "--name",
+                                     "canyon"};
   if (!c.date.empty()) {
     canyon.push_back("--date");
     canyon.push_back(c.date);
   }
-  std::vector<std::string> convbin = {"/usr/bin/convbin", "-r", c.convbin_format, "-v", "3.04",
-                                      "-od", "-os", "-o", (dir / "convbin.obs").string(), "-n",
+  std::vector<std::string> convbin = {"/usr/bin/convbin",
+                                      "-r",
+                                      c.convbin_format,
+                                      "-v",
+                                      "3.04",
+                                      "-od",
+                                      "-os",
+                                      "-o",
+                                      (dir / "convbin.obs").string(),
+                                      "-n",
                                       (dir / "convbin.nav").string()};
   if (!c.convbin_tr.empty()) {
     convbin.push_back("-tr");
@@ -141,7 +140,7 @@ void BM_ConvertVsConvbin(benchmark::State& state, const Case& c) {
   double canyon_s = 0.0, convbin_s = 0.0;
   long canyon_kb = 0, convbin_kb = 0;
   for (auto _ : state) {
-    const RunStats a = Run(canyon);
+    const canyon::bench::RunStats a = canyon::bench::Run(canyon);
     if (a.status != 0) {
       state.SkipWithError("canyon convert failed");
       return;
@@ -149,7 +148,7 @@ void BM_ConvertVsConvbin(benchmark::State& state, const Case& c) {
     canyon_s += a.wall_s;
     canyon_kb = std::max(canyon_kb, a.max_rss_kb);
     if (peer) {
-      const RunStats b = Run(convbin);
+      const canyon::bench::RunStats b = canyon::bench::Run(convbin);
       if (b.status != 0) {
         state.SkipWithError("convbin failed");
         return;

@@ -2,10 +2,6 @@
 // parsing, positioning, writing), in one run: wall time and peak resident memory of each, and
 // their ratios as counters. rnx2rtkp runs single mode with the broadcast ionosphere and
 // Saastamoinen (`-p 0` plus the same models canyon applies).
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 
 #include <chrono>
 #include <filesystem>
@@ -14,43 +10,13 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include "child_run.h"
 #include "shared_datasets.h"
-
-extern char** environ;
 
 namespace {
 
 std::string Shared(const std::string& rel) {
   return std::string(CANYON_SHARED_DATA_DIR) + "/" + rel;
-}
-
-struct RunStats {
-  double wall_s = 0.0;
-  long max_rss_kb = 0;
-  int status = -1;
-};
-
-// Spawns argv with stdout/stderr to /dev/null and waits, reading the child's peak RSS.
-RunStats Run(const std::vector<std::string>& argv) {
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
-  const auto start = std::chrono::steady_clock::now();
-  pid_t pid = 0;
-  RunStats r;
-  if (posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ) != 0) return r;
-  int status = 0;
-  rusage usage{};
-  wait4(pid, &status, 0, &usage);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.max_rss_kb = usage.ru_maxrss;
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  posix_spawn_file_actions_destroy(&actions);
-  return r;
 }
 
 void BM_CanyonVsRtklib(benchmark::State& state,
@@ -87,8 +53,8 @@ void BM_CanyonVsRtklib(benchmark::State& state,
   double canyon_s = 0.0, rtklib_s = 0.0;
   long canyon_kb = 0, rtklib_kb = 0;
   for (auto _ : state) {
-    const RunStats c = Run(canyon);
-    const RunStats r = Run(rtklib);
+    const canyon::bench::RunStats c = canyon::bench::Run(canyon);
+    const canyon::bench::RunStats r = canyon::bench::Run(rtklib);
     if (c.status != 0 || r.status != 0) {
       state.SkipWithError("a run failed");
       return;

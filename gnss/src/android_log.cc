@@ -174,11 +174,7 @@ class AndroidDecoder {
     }
     FlushEpoch();
     Finish();
-    Parsed<ReceiverLog> out;
-    out.value = std::move(log_);
-    out.errors = sink_.Take();
-    out.warnings = sink_.TakeWarnings();
-    return out;
+    return DecoderResult(std::move(log_), sink_);
   }
 
  private:

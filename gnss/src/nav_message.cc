@@ -59,6 +59,24 @@ GpsTime NearestSow(const GpsTime& near, double sow_s, double offset_s = 0.0) {
   return NearestWithTow(near - offset_s, sow_s) + offset_s;
 }
 
+
+// A BeiDou ephemeris's reference times from its BDT week and seconds (BDT = GPST - 14 s,
+// time.h): toe on the week the message gives unless that is more than half a week from the
+// reception (a week number not yet rolled over), toc nearest toe, the transmission time of
+// subframe 1 as the SOW it carries.
+void SetBeidouTimes(int week, double toc_s, unsigned sow1, const GpsTime& near,
+                    KeplerEphemeris& eph) {
+  const double bdt_offset_s = -static_cast<double>(kBdtMinusGpst_s);
+  eph.week = week;
+  eph.toe = GpsTimeFromBdsWeekSow(week, eph.toe_sow_s);
+  if (std::abs(eph.toe - near) > 0.5 * kSecondsPerWeek) {
+    eph.toe = NearestSow(near, eph.toe_sow_s, bdt_offset_s);
+    eph.week = BdsWeek(eph.toe);
+  }
+  eph.toc = NearestSow(eph.toe, toc_s, bdt_offset_s);
+  eph.transmission_time_sow_s = static_cast<double>(sow1);
+}
+
 }  // namespace
 
 double UraNominal_m(int index) {
@@ -540,16 +558,7 @@ NavMessageStatus BroadcastNavDecoder::FinishBeidouD1(const SatId& sat,
   eph.idot_rad_per_s = GetS(s3, {{190, 13}, {211, 1}}) * P2(-43) * kIcdPi;
   eph.omega0_rad = GetS(s3, {{212, 21}, {241, 11}}) * P2(-31) * kIcdPi;
   eph.omega_rad = GetS(s3, {{252, 11}, {271, 21}}) * P2(-31) * kIcdPi;
-  // BDT: week and seconds of the BDT week (BDT = GPST - 14 s, time.h).
-  const double bdt_offset_s = -static_cast<double>(kBdtMinusGpst_s);
-  eph.week = week;
-  eph.toe = GpsTimeFromBdsWeekSow(week, eph.toe_sow_s);
-  if (std::abs(eph.toe - near) > 0.5 * kSecondsPerWeek) {
-    eph.toe = NearestSow(near, eph.toe_sow_s, bdt_offset_s);
-    eph.week = BdsWeek(eph.toe);
-  }
-  eph.toc = NearestSow(eph.toe, toc_s, bdt_offset_s);
-  eph.transmission_time_sow_s = static_cast<double>(sow1);
+  SetBeidouTimes(week, toc_s, sow1, near, eph);
   set.have_d1 = {};
   return AddKepler(eph, nav);
 }
@@ -614,15 +623,7 @@ NavMessageStatus BroadcastNavDecoder::FinishBeidouD2(const SatId& sat,
       SignExtend((GetU(p[8], {{100, 13}, {121, 14}}) << 5) | GetU(p[9], {{47, 5}}), 32) * P2(-31) *
       kIcdPi;
   eph.idot_rad_per_s = GetS(p[9], {{52, 1}, {61, 13}}) * P2(-43) * kIcdPi;
-  const double bdt_offset_s = -static_cast<double>(kBdtMinusGpst_s);
-  eph.week = week;
-  eph.toe = GpsTimeFromBdsWeekSow(week, eph.toe_sow_s);
-  if (std::abs(eph.toe - near) > 0.5 * kSecondsPerWeek) {
-    eph.toe = NearestSow(near, eph.toe_sow_s, bdt_offset_s);
-    eph.week = BdsWeek(eph.toe);
-  }
-  eph.toc = NearestSow(eph.toe, toc_s, bdt_offset_s);
-  eph.transmission_time_sow_s = static_cast<double>(sow1);
+  SetBeidouTimes(week, toc_s, sow1, near, eph);
   set.have_d2 = {};
   return AddKepler(eph, nav);
 }
@@ -706,25 +707,9 @@ NavMessageStatus BroadcastNavDecoder::FinishGlonass(const SatId& sat,
   // is not used.
   eph.health = static_cast<double>((bn >> 2) & 1);
 
-  // tb and tk are Moscow times (UTC(SU) + 3 h) of the day; the day is the one that puts tb
-  // nearest the reception.
-  const int leap_s = GpsMinusUtcSeconds(near);
-  constexpr double kMoscowMinusUtc_s = 10800.0;
-  const double to_moscow_s = kMoscowMinusUtc_s - leap_s;  // GPST -> Moscow time
-  const GpsTime near_moscow = near + to_moscow_s;
-  const std::int64_t day_ns = 86400 * kNsPerSecond;
-  const std::int64_t day_start_ns = near_moscow.ns() - ((near_moscow.ns() % day_ns) + day_ns) % day_ns;
-  GpsTime tb_moscow = GpsTime::FromNs(day_start_ns) + tb_s;
-  if (tb_moscow - near_moscow > 43200.0) tb_moscow = tb_moscow - 86400.0;
-  if (near_moscow - tb_moscow > 43200.0) tb_moscow = tb_moscow + 86400.0;
-  eph.toe = tb_moscow - to_moscow_s;
-  // tk: the frame time (at most a day before tb), as seconds of the UTC week (RINEX 3.04 A10).
-  GpsTime tk_moscow = GpsTime::FromNs(tb_moscow.ns() - ((tb_moscow.ns() % day_ns) + day_ns) % day_ns) +
-                      tk_s;
-  if (tk_moscow - tb_moscow > 43200.0) tk_moscow = tk_moscow - 86400.0;
-  if (tb_moscow - tk_moscow > 43200.0) tk_moscow = tk_moscow + 86400.0;
-  const GpsTime tk_utc = tk_moscow - kMoscowMinusUtc_s;  // a UTC label on the GPS count
-  eph.message_frame_time_s = static_cast<double>(tk_utc.TowNs()) * 1e-9;
+  const GlonassReferenceTimes times = GlonassTimesNear(near, tb_s, tk_s);
+  eph.toe = times.toe;
+  eph.message_frame_time_s = times.message_frame_time_s;
   set.have = {};
 
   std::vector<GlonassEphemeris>& list = nav.glonass[sat];
@@ -736,6 +721,29 @@ NavMessageStatus BroadcastNavDecoder::FinishGlonass(const SatId& sat,
     return a.toe < b.toe;
   });
   return NavMessageStatus::kEphemeris;
+}
+
+GpsTime NearestWithTimeOfDay(const GpsTime& near, double tod_s) {
+  constexpr std::int64_t kDayNs = 86400 * kNsPerSecond;
+  const std::int64_t day_start_ns = near.ns() - ((near.ns() % kDayNs) + kDayNs) % kDayNs;
+  GpsTime t = GpsTime::FromNs(day_start_ns) + tod_s;
+  if (t - near > 43200.0) t = t - 86400.0;
+  if (near - t > 43200.0) t = t + 86400.0;
+  return t;
+}
+
+GlonassReferenceTimes GlonassTimesNear(const GpsTime& near, double tb_s, double tk_s) {
+  // tb and tk are Moscow times (UTC(SU) + 3 h) of the day (GLONASS ICD 5.1 4.4); the day is
+  // the one that puts tb nearest the reception, tk at most half a day from tb.
+  constexpr double kMoscowMinusUtc_s = 10800.0;
+  const double to_moscow_s = kMoscowMinusUtc_s - GpsMinusUtcSeconds(near);  // GPST -> Moscow
+  const GpsTime tb_moscow = NearestWithTimeOfDay(near + to_moscow_s, tb_s);
+  const GpsTime tk_moscow = NearestWithTimeOfDay(tb_moscow, tk_s);
+  GlonassReferenceTimes out;
+  out.toe = tb_moscow - to_moscow_s;
+  // tk as seconds of the UTC week (RINEX 3.04 table A10): a UTC label on the GPS count.
+  out.message_frame_time_s = static_cast<double>((tk_moscow - kMoscowMinusUtc_s).TowNs()) * 1e-9;
+  return out;
 }
 
 }  // namespace canyon::gnss

@@ -5,6 +5,7 @@
 
 #include <map>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "canyon/gnss/observation.h"
@@ -52,5 +53,14 @@ class ObsBuilder {
   std::vector<Epoch> epochs_;
   std::map<int, int> glonass_k_;
 };
+
+// A decoder's result: the log with the errors and warnings its sink collected.
+inline Parsed<ReceiverLog> DecoderResult(ReceiverLog log, DiagnosticSink& sink) {
+  Parsed<ReceiverLog> out;
+  out.value = std::move(log);
+  out.errors = sink.Take();
+  out.warnings = sink.TakeWarnings();
+  return out;
+}
 
 }  // namespace canyon::gnss

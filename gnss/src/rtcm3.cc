@@ -178,11 +178,7 @@ class Rtcm3Decoder {
       FlushChain();
     }
     Finish();
-    Parsed<ReceiverLog> out;
-    out.value = std::move(log_);
-    out.errors = sink_.Take();
-    out.warnings = sink_.TakeWarnings();
-    return out;
+    return DecoderResult(std::move(log_), sink_);
   }
 
  private:
@@ -251,20 +247,8 @@ class Rtcm3Decoder {
         pos += ubx.length;
         continue;
       }
-      const scan::Found nmea = scan::MatchNmea(bytes_, pos);
-      if (nmea.match == scan::Match::kFrame) {
-        gaps_.Flush();
-        gaps_.OtherProtocol(nmea.length);
-        ++log_.stats.not_decoded["NMEA sentence"];
-        pos += nmea.length;
-        continue;
-      }
-      const scan::Found text = scan::MatchTextLine(bytes_, pos);
-      if (text.match == scan::Match::kFrame) {
-        gaps_.Flush();
-        gaps_.OtherProtocol(text.length);
-        ++log_.stats.not_decoded["text line"];
-        pos += text.length;
+      if (const std::size_t n = gaps_.NmeaOrTextLine(bytes_, pos); n > 0) {
+        pos += n;
         continue;
       }
       gaps_.Skipped(pos, 1);
@@ -466,11 +450,7 @@ class Rtcm3Decoder {
         if (dow <= 6) {
           t = NearestWithTow(near_glonass, dow * 86400.0 + tod_s);
         } else {
-          const std::int64_t day_ns = 86400 * kNsPerSecond;
-          const std::int64_t start = near_glonass.ns() - ((near_glonass.ns() % day_ns) + day_ns) % day_ns;
-          t = GpsTime::FromNs(start) + tod_s;
-          if (t - near_glonass > 43200.0) t = t - 86400.0;
-          if (near_glonass - t > 43200.0) t = t + 86400.0;
+          t = NearestWithTimeOfDay(near_glonass, tod_s);
         }
         return t - to_glonass_s;
       }
@@ -917,21 +897,11 @@ class Rtcm3Decoder {
     if (eph.frequency_number < -7 || eph.frequency_number > 6) {
       return Reject("1020 frequency channel outside -7..+6");
     }
-    // tb: 15-minute index of the Moscow day (UTC(SU) + 3 h), the day nearest the stream time.
-    const GpsTime near = Near();
-    const double to_moscow_s = 10800.0 - GpsMinusUtcSeconds(near);
-    const GpsTime near_moscow = near + to_moscow_s;
-    const std::int64_t day_ns = 86400 * kNsPerSecond;
-    const std::int64_t start = near_moscow.ns() - ((near_moscow.ns() % day_ns) + day_ns) % day_ns;
-    GpsTime tb = GpsTime::FromNs(start) + tb_s;
-    if (tb - near_moscow > 43200.0) tb = tb - 86400.0;
-    if (near_moscow - tb > 43200.0) tb = tb + 86400.0;
-    eph.toe = tb - to_moscow_s;
-    GpsTime tk = GpsTime::FromNs(tb.ns() - ((tb.ns() % day_ns) + day_ns) % day_ns) +
-                 (tk_h * 3600.0 + tk_m * 60.0 + tk_30 * 30.0);
-    if (tk - tb > 43200.0) tk = tk - 86400.0;
-    if (tb - tk > 43200.0) tk = tk + 86400.0;
-    eph.message_frame_time_s = static_cast<double>((tk - 10800.0).TowNs()) * 1e-9;
+    // tb: 15-minute index of the Moscow day, the day nearest the stream time.
+    const GlonassReferenceTimes times =
+        GlonassTimesNear(Near(), tb_s, tk_h * 3600.0 + tk_m * 60.0 + tk_30 * 30.0);
+    eph.toe = times.toe;
+    eph.message_frame_time_s = times.message_frame_time_s;
     auto& list = log_.nav.glonass[eph.sat];
     for (const GlonassEphemeris& e : list) {
       if (e.toe == eph.toe && e.pos_ecef_m == eph.pos_ecef_m) {

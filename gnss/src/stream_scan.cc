@@ -110,6 +110,19 @@ void GapTracker::Skipped(std::size_t pos, std::size_t n) {
   stats_.skipped_bytes += n;
 }
 
+std::size_t GapTracker::NmeaOrTextLine(std::span<const std::uint8_t> bytes, std::size_t pos) {
+  for (const auto& [match, name] : {std::pair{&MatchNmea, "NMEA sentence"},
+                                    std::pair{&MatchTextLine, "text line"}}) {
+    const Found found = match(bytes, pos);
+    if (found.match != Match::kFrame) continue;
+    Flush();
+    OtherProtocol(found.length);
+    ++stats_.not_decoded[name];
+    return found.length;
+  }
+  return 0;
+}
+
 void GapTracker::Flush() {
   if (run_length_ == 0) return;
   diagnostics_.WarnAtByte("bytes in no frame",

@@ -60,6 +60,10 @@ class GapTracker {
       : stats_(stats), diagnostics_(diagnostics), expected_(std::move(expected)) {}
   void Skipped(std::size_t pos, std::size_t n);       // bytes of no protocol
   void OtherProtocol(std::size_t n) { stats_.other_protocol_bytes += n; }
+  // An NMEA sentence or a text line at `pos` (what receivers interleave on purpose): ends the
+  // run of skipped bytes, counts it as another protocol's (`not_decoded` "NMEA sentence" /
+  // "text line"); its length, or 0 when neither starts there.
+  std::size_t NmeaOrTextLine(std::span<const std::uint8_t> bytes, std::size_t pos);
   void Flush();  // ends the current run of skipped bytes
 
  private:

@@ -100,11 +100,7 @@ class UbxDecoder {
     has_rawx_ = CountFrames(kRxm, 0x15) > 0;
     for (const Frame& f : frames_) Decode(f);
     Finish();
-    Parsed<ReceiverLog> out;
-    out.value = std::move(log_);
-    out.errors = sink_.Take();
-    out.warnings = sink_.TakeWarnings();
-    return out;
+    return DecoderResult(std::move(log_), sink_);
   }
 
  private:
@@ -175,20 +171,8 @@ class UbxDecoder {
         pos += rtcm.length;
         continue;
       }
-      const scan::Found nmea = scan::MatchNmea(bytes_, pos);
-      if (nmea.match == scan::Match::kFrame) {
-        gaps_.Flush();
-        gaps_.OtherProtocol(nmea.length);
-        ++log_.stats.not_decoded["NMEA sentence"];
-        pos += nmea.length;
-        continue;
-      }
-      const scan::Found text = scan::MatchTextLine(bytes_, pos);
-      if (text.match == scan::Match::kFrame) {
-        gaps_.Flush();
-        gaps_.OtherProtocol(text.length);
-        ++log_.stats.not_decoded["text line"];
-        pos += text.length;
+      if (const std::size_t n = gaps_.NmeaOrTextLine(bytes_, pos); n > 0) {
+        pos += n;
         continue;
       }
       gaps_.Skipped(pos, 1);

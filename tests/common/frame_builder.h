@@ -116,4 +116,17 @@ inline Bytes Concat(std::initializer_list<Bytes> parts) {
 
 inline Bytes BytesOf(const std::string& text) { return Bytes(text.begin(), text.end()); }
 
+// The header lines of a GnssLogger log written in tests: the version line, the columns of the
+// Raw rows (those the decoder reads, in GnssLogger's order) and of the Fix rows.
+inline constexpr const char* kGnssLoggerHeader =
+    "# Version: v3.0.6.0 Platform: 13 Manufacturer: Google Model: Pixel 7 Pro\n"
+    "# Raw,utcTimeMillis,TimeNanos,LeapSecond,FullBiasNanos,BiasNanos,"
+    "HardwareClockDiscontinuityCount,Svid,TimeOffsetNanos,State,ReceivedSvTimeNanos,"
+    "ReceivedSvTimeUncertaintyNanos,Cn0DbHz,PseudorangeRateMetersPerSecond,"
+    "PseudorangeRateUncertaintyMetersPerSecond,AccumulatedDeltaRangeState,"
+    "AccumulatedDeltaRangeMeters,AccumulatedDeltaRangeUncertaintyMeters,CarrierFrequencyHz,"
+    "ConstellationType,CodeType\n"
+    "# Fix,Provider,LatitudeDegrees,LongitudeDegrees,AltitudeMeters,SpeedMps,AccuracyMeters,"
+    "BearingDegrees,UnixTimeMillis,VerticalAccuracyMeters\n";
+
 }  // namespace canyon::testing

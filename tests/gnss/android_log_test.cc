@@ -15,6 +15,7 @@
 #include <string>
 
 #include "canyon/gnss/receiver_log.h"
+#include "frame_builder.h"
 
 namespace canyon::gnss {
 namespace {
@@ -29,16 +30,7 @@ constexpr std::int64_t kTimeNanos = 5'000'000'000'000LL;
 constexpr std::int64_t kFullBias = kTimeNanos - (kWeek * kNsPerWeekT + kTowNs);
 constexpr double kBiasNanos = 0.375, kTimeOffsetNanos = 0.125;
 
-const char* kHeader =
-    "# Version: v3.0.6.0 Platform: 13 Manufacturer: Google Model: Pixel 7 Pro\n"
-    "# Raw,utcTimeMillis,TimeNanos,LeapSecond,FullBiasNanos,BiasNanos,"
-    "HardwareClockDiscontinuityCount,Svid,TimeOffsetNanos,State,ReceivedSvTimeNanos,"
-    "ReceivedSvTimeUncertaintyNanos,Cn0DbHz,PseudorangeRateMetersPerSecond,"
-    "PseudorangeRateUncertaintyMetersPerSecond,AccumulatedDeltaRangeState,"
-    "AccumulatedDeltaRangeMeters,AccumulatedDeltaRangeUncertaintyMeters,CarrierFrequencyHz,"
-    "ConstellationType,CodeType\n"
-    "# Fix,Provider,LatitudeDegrees,LongitudeDegrees,AltitudeMeters,SpeedMps,AccuracyMeters,"
-    "BearingDegrees,UnixTimeMillis,VerticalAccuracyMeters\n";
+const std::string kHeader = testing::kGnssLoggerHeader;
 
 struct Row {
   std::int64_t epoch_s = 0;  // seconds after the first epoch

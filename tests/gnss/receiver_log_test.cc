@@ -26,14 +26,7 @@ const std::string kRtcmSample = "formats/pygpsdata-NTRIP-USCL00CHL0.log";
 
 // A GnssLogger log of `epochs` epochs of four GPS satellites (values need only be plausible).
 std::string SyntheticGnssLog(int epochs, long long tow_offset_s) {
-  std::string s =
-      "# Version: v3.0.6.0 Platform: 13 Manufacturer: Google Model: Pixel 7 Pro\n"
-      "# Raw,utcTimeMillis,TimeNanos,LeapSecond,FullBiasNanos,BiasNanos,"
-      "HardwareClockDiscontinuityCount,Svid,TimeOffsetNanos,State,ReceivedSvTimeNanos,"
-      "ReceivedSvTimeUncertaintyNanos,Cn0DbHz,PseudorangeRateMetersPerSecond,"
-      "PseudorangeRateUncertaintyMetersPerSecond,AccumulatedDeltaRangeState,"
-      "AccumulatedDeltaRangeMeters,AccumulatedDeltaRangeUncertaintyMeters,CarrierFrequencyHz,"
-      "ConstellationType\n";
+  std::string s = testing::kGnssLoggerHeader;
   const long long week_ns = 604800LL * 1'000'000'000LL;
   const long long tow_ns = (223'793LL + tow_offset_s) * 1'000'000'000LL;
   const long long time_nanos0 = 5'000'000'000'000LL;
@@ -44,7 +37,7 @@ std::string SyntheticGnssLog(int epochs, long long tow_offset_s) {
       std::snprintf(row,
                     sizeof row,
                     "Raw,0,%lld,18,%lld,0.25,0,%d,0.0,16399,%lld,12,%.1f,%.3f,0.05,1,%.3f,0.002,"
-                    "1575420000.0,1\n",
+                    "1575420000.0,1,C\n",
                     time_nanos0 + e * 1'000'000'000LL,
                     full_bias,
                     3 * sv,

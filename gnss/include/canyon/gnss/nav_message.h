@@ -59,6 +59,18 @@ bool BeidouWordOk(std::uint32_t word30, bool first_word);
 // GLONASS ICD 5.1 4.7: the Hamming code of a string (85 bits, bit 85 first, MSB of byte 0).
 bool GlonassStringOk(std::span<const std::uint8_t, 11> string85);
 
+// The instant whose time of day (s, on the count of `near`'s scale) is tod_s, nearest `near`:
+// for fields that carry only a time of day (GLONASS tb, tk, MSM epochs).
+GpsTime NearestWithTimeOfDay(const GpsTime& near, double tod_s);
+
+// A GLONASS ephemeris's times from tb and tk (seconds of the Moscow day, UTC(SU) + 3 h) received
+// near `near` (GPST): toe in GPST, tk as seconds of the UTC week as RINEX 3.04 holds it.
+struct GlonassReferenceTimes {
+  GpsTime toe;
+  double message_frame_time_s = 0.0;
+};
+GlonassReferenceTimes GlonassTimesNear(const GpsTime& near, double tb_s, double tk_s);
+
 // Per-satellite assembly of the broadcast messages into `nav`. `near` is a GPST instant within
 // a few days of the message (the receiver's time): it resolves the week of fields that carry a
 // week modulo 1024 (GPS) or only a time of day (GLONASS).
