@@ -38,6 +38,15 @@ constexpr std::uint32_t kAdrHalfCycleReported = 16;
 constexpr std::int64_t kNsPerDay = 86400 * kNsPerSecond;
 constexpr std::int64_t kNsPer100Ms = 100'000'000;
 
+// The receiver's GPS time TimeNanos - FullBiasNanos (ns since 1980-01-06), or nullopt when the
+// difference overflows or lies outside weeks 0 to kMaxLogWeek (corrupted fields).
+std::optional<std::int64_t> GpsNanos(const AndroidRaw& r) {
+  std::int64_t gps_ns = 0;
+  if (__builtin_sub_overflow(r.time_nanos, r.full_bias_nanos, &gps_ns)) return std::nullopt;
+  if (gps_ns < 0 || gps_ns > static_cast<std::int64_t>(kMaxLogWeek) * kNsPerWeek) return std::nullopt;
+  return gps_ns;
+}
+
 // GnssStatus.CONSTELLATION_* as a canyon constellation.
 std::optional<Constellation> AndroidConstellation(int type) {
   switch (type) {
@@ -341,10 +350,12 @@ class AndroidDecoder {
     const auto signal = AndroidSignal(*system, freq_hz, r.code_type);
     if (!signal) return Reject("Raw row of a carrier frequency without a RINEX band");
     if (!r.has_full_bias) return Reject("Raw row without FullBiasNanos (no GPS time)");
+    if (!GpsNanos(r)) return Reject("Raw row whose TimeNanos - FullBiasNanos is no GPS time of 1980-2171");
 
     // The epoch: the receiver's GPS time TimeNanos - (FullBiasNanos + BiasNanos), tagged to the
     // nanosecond (the sub-nanosecond rest is a receiver-clock offset common to the epoch).
-    const std::int64_t gps_ns = r.time_nanos - r.full_bias_nanos;
+    const std::int64_t gps_ns = *GpsNanos(r);
+    if (!(std::abs(r.bias_nanos) < 1e9)) return Reject("Raw row with |BiasNanos| of a second or more");
     const auto tag = GpsTime::FromNs(gps_ns - static_cast<std::int64_t>(std::llround(r.bias_nanos)));
     if (epoch_nanos_ && *epoch_nanos_ != r.time_nanos) FlushEpoch();
     if (!epoch_nanos_) {
@@ -420,7 +431,12 @@ class AndroidDecoder {
       return Reject("Fix row with a position out of range");
     }
     ReceiverFix fix;
-    // UnixTimeMillis is UTC; GPST = UTC + leap seconds.
+    // UnixTimeMillis is UTC; GPST = UTC + leap seconds. 1980-01-06 to 2150 (a corrupted field
+    // beyond is no time).
+    if (!(*unix_ms >= 315964800000LL && *unix_ms <= 5'680'000'000'000LL)) {
+      Warn("fix range", line, "Fix", "UnixTimeMillis outside 1980-2150: row skipped");
+      return Reject("Fix row with a time out of range");
+    }
     const GpsTime utc_on_gps_count = GpsTime::FromNs((*unix_ms - 315964800000LL) * 1'000'000);
     fix.time = utc_on_gps_count + static_cast<double>(GpsMinusUtcSeconds(utc_on_gps_count));
     fix.valid = true;
@@ -495,7 +511,12 @@ std::optional<double> AndroidPseudorange_m(const AndroidRaw& r,
   const bool tow = (r.state & (kStateTowDecoded | kStateTowKnown)) != 0;
   // The receiver's GPS time of the measurement, split into integer nanoseconds and a fraction
   // so that nothing of the nanosecond is lost to doubles of 1e18.
-  const std::int64_t gps_ns = r.time_nanos - r.full_bias_nanos;
+  const auto gps = GpsNanos(r);
+  if (!gps) return fail("TimeNanos - FullBiasNanos is no GPS time of 1980-2171");
+  const std::int64_t gps_ns = *gps;
+  if (r.received_sv_time_nanos < 0 || r.received_sv_time_nanos > kNsPerWeek) {
+    return fail("ReceivedSvTimeNanos outside a week");
+  }
   const double frac_ns = r.time_offset_nanos - r.bias_nanos;
   std::int64_t period_ns = kNsPerWeek;
   std::int64_t rx_ns = 0;  // receive time in the measurement's time scale, modulo its period
@@ -505,8 +526,9 @@ std::optional<double> AndroidPseudorange_m(const AndroidRaw& r,
       if ((r.state & (kStateGloTodDecoded | kStateGloTodKnown)) == 0) {
         return fail("GLONASS time of day not decoded (STATE_GLO_TOD_DECODED / _KNOWN unset)");
       }
-      const int leap_s =
-          r.has_leap_second ? r.leap_second : GpsMinusUtcSeconds(GpsTime::FromNs(gps_ns));
+      const int leap_s = r.has_leap_second && r.leap_second >= 0 && r.leap_second <= 100
+                             ? r.leap_second
+                             : GpsMinusUtcSeconds(GpsTime::FromNs(gps_ns));
       period_ns = kNsPerDay;
       rx_ns = gps_ns + (10800 - leap_s) * kNsPerSecond;
       break;

@@ -13,6 +13,11 @@
 
 namespace canyon::gnss {
 
+// The GPS weeks a log may carry: up to week 9999 (the year 2171), far beyond any receiver in
+// service and well inside GpsTime's 64-bit nanoseconds (about 15 250 weeks). A corrupted week
+// field beyond it is bad content, not a time.
+inline constexpr int kMaxLogWeek = 9999;
+
 // One signal of one satellite at one epoch. Absent values are nullopt.
 struct SignalMeasurement {
   SatId sat;

@@ -186,14 +186,14 @@ class UbxDecoder {
     for (const Frame& f : frames_) {
       if (f.msg_class == kRxm && f.msg_id == 0x15 && f.payload.size() >= 16) {
         const int week = U2(f.payload, 8);
-        if (week > 0 && U1(f.payload, 11) > 0) {
+        if (week > 0 && week <= kMaxLogWeek && U1(f.payload, 11) > 0) {
           reference_ = GpsTime::FromWeekTow(week, R8(f.payload, 0));
           return;
         }
       }
       if (f.msg_class == kRxm && f.msg_id == 0x10 && f.payload.size() >= 8) {
         const int week = I2(f.payload, 4);
-        if (week > 0) {
+        if (week > 0 && week <= kMaxLogWeek) {
           reference_ = GpsTime::FromWeekTow(week, I4(f.payload, 0) * 1e-3);
           return;
         }
@@ -267,7 +267,7 @@ class UbxDecoder {
     }
     Count(f);
     if (num_meas == 0) return Reject("RXM-RAWX without measurements");
-    if (week == 0 || !(rcv_tow_s >= 0.0 && rcv_tow_s < 604800.0)) {
+    if (week == 0 || week > kMaxLogWeek || !(rcv_tow_s >= 0.0 && rcv_tow_s < 604800.0)) {
       return Reject("RXM-RAWX without a valid week / time of week");
     }
     const GpsTime t = GpsTime::FromWeekTow(week, rcv_tow_s);
@@ -341,7 +341,7 @@ class UbxDecoder {
     const int week = I2(p, 4);
     const double tow_s = I4(p, 0) * 1e-3;
     if (num_sv == 0) return Reject("RXM-RAW without measurements");
-    if (week <= 0 || !(tow_s >= 0.0 && tow_s < 604800.0)) {
+    if (week <= 0 || week > kMaxLogWeek || !(tow_s >= 0.0 && tow_s < 604800.0)) {
       return Reject("RXM-RAW without a valid week / time of week");
     }
     const GpsTime t = GpsTime::FromWeekTow(week, tow_s);
@@ -672,6 +672,7 @@ std::optional<ReceiverFix> DecodeUbxNavPvt(std::span<const std::uint8_t> p) {
   if ((valid & 0x3u) != 0x3u) return std::nullopt;  // validDate and validTime
   CivilTime utc;
   utc.year = U2(p, 4);
+  if (utc.year < 1980 || utc.year > 2150) return std::nullopt;  // a corrupted date: no time
   utc.month = U1(p, 6);
   utc.day = U1(p, 7);
   utc.hour = U1(p, 8);

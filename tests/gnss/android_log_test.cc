@@ -181,6 +181,27 @@ TEST(AndroidLog, CarrierPhaseDopplerAndLossOfLockFromTheAdrState) {
   }
 }
 
+// Fields that would overflow the nanosecond arithmetic (TimeNanos - FullBiasNanos beyond
+// int64, a time of 1e12 s) are bad content: the row is dropped with its reason.
+TEST(AndroidLog, TimesOutsideTheRepresentableRangeAreRejected) {
+  Row gps{0, 1, 5, kCodeLock | kTowDecoded, kTowNs - 70'000'000};
+  std::string row = RawLine(gps);
+  const std::string bias = std::to_string(kFullBias);
+  row.replace(row.find(bias), bias.size(), "9223372036854775807");
+  std::string log = std::string(kHeader) + row;
+  log += "Fix,gps,22.3,114.1,50.5,0.0,3.9,0.0,9000000000000000,6.5\n";  // line 5
+  const auto r = DecodeAndroidGnssLog(log, "test.txt");
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r.value.obs.epochs.empty());
+  EXPECT_EQ(r.value.stats.rejected.at(
+                "Raw row whose TimeNanos - FullBiasNanos is no GPS time of 1980-2171"),
+            1u);
+  EXPECT_TRUE(r.value.fixes.empty());
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0].ToString(),
+            "test.txt:5: Fix: UnixTimeMillis outside 1980-2150: row skipped");
+}
+
 TEST(AndroidLog, FixRowsAndBadRowsLocatedByLine) {
   std::string log = kHeader;
   Row gps{0, 1, 5, kCodeLock | kTowDecoded, kTowNs - 70'000'000};

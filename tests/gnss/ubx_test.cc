@@ -227,6 +227,19 @@ TEST(UbxStream, LeadingTextNmeaAndACutFrameAreCountedNotDecoded) {
   EXPECT_EQ(r.warnings[0].byte, static_cast<long long>(text.size() + nmea.size() + a.size()));
 }
 
+// A week field beyond any time GpsTime holds (found by the UBSan run of the damaged copies:
+// a burst of flips that left the checksum good): bad content, never an overflow.
+TEST(UbxRawx, WeekBeyondTheRepresentableRangeIsRejected) {
+  RawxMeas m;
+  m.pr_m = 22e6;
+  m.trk_stat = 1;
+  const auto r = Decode(Concat({Rawx(10.0, 35181, {m}), Rawx(11.0, kWeek, {m})}));
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r.value.obs.epochs.size(), 1u);
+  EXPECT_EQ(r.value.obs.epochs[0].time, GpsTime::FromWeekTow(kWeek, 11.0));
+  EXPECT_EQ(r.value.stats.rejected.at("RXM-RAWX without a valid week / time of week"), 1u);
+}
+
 // ---- NAV-PVT ---------------------------------------------------------------------------------
 
 Bytes NavPvt(std::uint32_t itow_ms,
@@ -301,6 +314,24 @@ TEST(UbxNavPvt, TheReceiversFixAtTheGpsTimeOfItsUtcDate) {
   EXPECT_NEAR(f.pos_ecef.x(), (n + 45.321) * std::cos(lat) * std::cos(lon), 1e-3);
   EXPECT_NEAR(f.pos_ecef.z(), (n * (1.0 - e2) + 45.321) * std::sin(lat), 1e-3);
   EXPECT_FALSE(r.value.fixes[1].valid);  // no fix: kept, not valid
+  // A year no receiver writes (a corrupted field): no time, no fix.
+  const Bytes far = NavPvt(itow_ms,
+                           60000,
+                           8,
+                           13,
+                           14,
+                           9,
+                           35,
+                           0x3,
+                           3,
+                           0x1,
+                           17,
+                           114.1795123,
+                           22.3045678,
+                           45.321,
+                           1.25,
+                           2.5);
+  EXPECT_TRUE(Decode(far).value.fixes.empty());
   EXPECT_EQ(r.value.stats.rejected.at("NAV-PVT without a valid date and time"), 1u);
 }
 
