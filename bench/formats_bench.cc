@@ -2,7 +2,7 @@
 // decode timed: DecodeUbx, DecodeRtcm3, DecodeAndroidGnssLog), and whole-process conversion to
 // RINEX 3.04 beside RTKLIB's convbin on the same file in the same run (`canyon convert FILE --to
 // rinex --out DIR --nav-out` and `convbin -r FMT -v 3.04 -od -os -o OBS -n NAV FILE`: start-up,
-// decoding and writing), with the peak resident memory of each child (wait4 -> ru_maxrss).
+// decoding and writing), with the peak resident memory of each child (child_run.h).
 // convbin reads no GnssLogger text: the Android log has canyon's figures only.
 
 #include <cstdint>
