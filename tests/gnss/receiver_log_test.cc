@@ -11,6 +11,9 @@
 #include <cstdio>
 #include <string>
 
+#include "canyon/gnss/rinex_nav.h"
+#include "canyon/gnss/rinex_obs.h"
+#include "convbin_peer.h"
 #include "corrupted_inputs.h"
 #include "frame_builder.h"
 #include "test_paths.h"
@@ -67,6 +70,58 @@ TEST(DetectReceiverFormat, FromTheContent) {
   const Bytes mixed =
       testing::Concat({BytesOf("# gpsd log\n"), ubx, Bytes(rtcm.begin(), rtcm.begin() + 300)});
   EXPECT_EQ(DetectReceiverFormat(mixed), ReceiverFormat::kUbx);
+}
+
+// The repository's samples against the RINEX RTKLIB 2.4.3's convbin made of them (README.md
+// there): the default run's peer comparison, without the shared data and without convbin.
+TEST(ReceiverLogSamples, EqualConvbinsRinexValueForValue) {
+  for (const bool rtcm : {false, true}) {
+    const std::string log = rtcm ? kRtcmSample : kUbxSample;
+    const std::string stem = log.substr(0, log.size() - 4);
+    ReceiverReadOptions options;
+    if (rtcm) options.date = ParseCivilTime("2024-03-13 16:35:00");
+    const auto decoded = ReadReceiverFile(testing::TestDataPath(log), options);
+    ASSERT_TRUE(decoded.ok()) << log;
+    EXPECT_TRUE(decoded.warnings.empty()) << decoded.warnings.front().ToString();
+    const auto convbin = ReadRinexObsFile(testing::TestDataPath(stem + ".convbin.obs"));
+    ASSERT_TRUE(convbin.ok()) << stem;
+    testing::ObsCompareOptions compare;
+    compare.convbin_lli_sum = rtcm;
+    const auto c = testing::CompareObs(decoded.value.obs, convbin.value, compare);
+    std::printf("%s", c.Summary(stem).c_str());
+    EXPECT_EQ(c.common_epochs, c.convbin_epochs) << stem;
+    EXPECT_TRUE(c.canyon_only_epochs.empty()) << stem;
+    EXPECT_TRUE(c.over_tolerance.empty())
+        << stem << ": " << c.over_tolerance.size() << " values differ by more than 0.001";
+    EXPECT_GT(c.compared.at('C'), 100u) << stem;
+    // The values only convbin has: RTCM G31, which only the legacy 1002/1004 carry (canyon
+    // reads the MSMs, docs/formats.md); nothing for the UBX log.
+    for (const auto& o : c.convbin_only) {
+      EXPECT_TRUE(rtcm && o.sat == (SatId{Constellation::kGps, 31})) << stem << ": " << o.code;
+    }
+    // The values only canyon has: UBX phases whose cpStdev is above 5 (0.020 cycles), which
+    // RTKLIB 2.4.3 drops and the interface description calls valid (docs/formats.md).
+    std::size_t explained = 0;
+    for (const auto& o : c.canyon_only) {
+      bool above = false;
+      for (const SignalQuality& q : decoded.value.quality) {
+        if (decoded.value.obs.epochs[q.epoch].time == o.time && q.sat == o.sat &&
+            q.band == o.code[1] && q.attribute == o.code[2]) {
+          above = q.phase_std_cycles > 0.020 + 1e-9;
+        }
+      }
+      EXPECT_TRUE(!rtcm && o.code[0] == 'L' && above) << stem << ": only canyon has " << o.code;
+      explained += above ? 1 : 0;
+    }
+    if (!rtcm) EXPECT_EQ(explained, 71u);
+    if (rtcm) {
+      const auto nav = ReadRinexNavFile(testing::TestDataPath(stem + ".convbin.nav"));
+      ASSERT_TRUE(nav.ok());
+      const auto n = testing::CompareNav(decoded.value.nav, nav.value);
+      EXPECT_EQ(n.matched, n.convbin_records);
+      EXPECT_LT(n.max_position_diff_m, 0.01);
+    }
+  }
 }
 
 TEST(ReceiverLogDamaged, UbxSample) {
