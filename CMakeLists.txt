@@ -14,6 +14,8 @@ endif()
 
 option(CANYON_BUILD_TESTS "Build the test suite" ON)
 option(CANYON_BUILD_BENCHMARKS "Build the benchmarks" ON)
+# libFuzzer targets of the receiver-log decoders (fuzz/, clang only; scripts/fuzz.sh).
+option(CANYON_BUILD_FUZZERS "Build the libFuzzer targets" OFF)
 # Real receiver data used by tests (never copied into the repository). Tests that need it skip
 # with a message when the folder is absent.
 # Found from $CANYON_SHARED_DATA, else ../shared/data beside the checkout, else
@@ -53,4 +55,7 @@ if(CANYON_BUILD_TESTS)
 endif()
 if(CANYON_BUILD_BENCHMARKS)
   add_subdirectory(bench)
+endif()
+if(CANYON_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
