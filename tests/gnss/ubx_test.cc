@@ -242,59 +242,45 @@ TEST(UbxRawx, WeekBeyondTheRepresentableRangeIsRejected) {
 
 // ---- NAV-PVT ---------------------------------------------------------------------------------
 
-Bytes NavPvt(std::uint32_t itow_ms,
-             int year,
-             int month,
-             int day,
-             int hour,
-             int minute,
-             int second,
-             int valid,
-             int fix_type,
-             int flags,
-             int num_sv,
-             double lon_deg,
-             double lat_deg,
-             double height_m,
-             double h_acc_m,
-             double v_acc_m) {
+// The NAV-PVT fields the decoder reads (2024-08-13 14:09:35 UTC, a 3D fix by default).
+struct PvtFields {
+  std::uint32_t itow_ms = (2 * 86400 + 14 * 3600 + 9 * 60 + 35 + 18) * 1000u;
+  int year = 2024, month = 8, day = 13, hour = 14, minute = 9, second = 35;
+  int valid = 0x3;  // validDate, validTime
+  int fix_type = 3, flags = 0x1, num_sv = 17;
+  double lon_deg = 114.1795123, lat_deg = 22.3045678, height_m = 45.321;
+  double h_acc_m = 1.25, v_acc_m = 2.5;
+};
+
+// UBX-NAV-PVT, 92 bytes: iTOW, year .. sec, valid, tAcc, nano, fixType, flags, flags2, numSV,
+// lon, lat, height, hMSL, hAcc, vAcc, then fields not read (zeros).
+Bytes NavPvt(const PvtFields& f) {
   LeWriter w;
-  w.U4(itow_ms).U2(year).U1(month).U1(day).U1(hour).U1(minute).U1(second).U1(valid);
-  w.U4(20).I4(0).U1(fix_type).U1(flags).U1(0).U1(num_sv);
-  w.I4(static_cast<std::int32_t>(std::lround(lon_deg * 1e7)));
-  w.I4(static_cast<std::int32_t>(std::lround(lat_deg * 1e7)));
-  w.I4(static_cast<std::int32_t>(std::lround(height_m * 1e3)));
-  w.I4(static_cast<std::int32_t>(std::lround((height_m - 20.0) * 1e3)));  // hMSL
-  w.U4(static_cast<std::uint32_t>(std::lround(h_acc_m * 1e3)));
-  w.U4(static_cast<std::uint32_t>(std::lround(v_acc_m * 1e3)));
+  w.U4(f.itow_ms).U2(f.year).U1(f.month).U1(f.day).U1(f.hour).U1(f.minute).U1(f.second);
+  w.U1(f.valid).U4(20).I4(0).U1(f.fix_type).U1(f.flags).U1(0).U1(f.num_sv);
+  w.I4(static_cast<std::int32_t>(std::lround(f.lon_deg * 1e7)));
+  w.I4(static_cast<std::int32_t>(std::lround(f.lat_deg * 1e7)));
+  w.I4(static_cast<std::int32_t>(std::lround(f.height_m * 1e3)));
+  w.I4(static_cast<std::int32_t>(std::lround((f.height_m - 20.0) * 1e3)));  // hMSL
+  w.U4(static_cast<std::uint32_t>(std::lround(f.h_acc_m * 1e3)));
+  w.U4(static_cast<std::uint32_t>(std::lround(f.v_acc_m * 1e3)));
   w.Zeros(92 - 48);
   return UbxFrame(0x01, 0x07, w.bytes());
 }
 
 TEST(UbxNavPvt, TheReceiversFixAtTheGpsTimeOfItsUtcDate) {
   // 2024-08-13 (Tuesday) 14:09:35 UTC = GPST week 2327, tow 2 d + 14:09:35 + 18 s.
+  const PvtFields fields;
   const std::uint32_t itow_ms = (2 * 86400 + 14 * 3600 + 9 * 60 + 35 + 18) * 1000u;
-  const Bytes good = NavPvt(
-      itow_ms, 2024, 8, 13, 14, 9, 35, 0x3, 3, 0x1, 17, 114.1795123, 22.3045678, 45.321, 1.25, 2.5);
-  const Bytes no_date = NavPvt(itow_ms + 1000,
-                               2024,
-                               8,
-                               13,
-                               14,
-                               9,
-                               36,
-                               0x2,
-                               3,
-                               0x1,
-                               17,
-                               114.1795123,
-                               22.3045678,
-                               45.321,
-                               1.25,
-                               2.5);
-  const Bytes no_fix =
-      NavPvt(itow_ms + 2000, 2024, 8, 13, 14, 9, 37, 0x3, 0, 0x0, 0, 0.0, 0.0, 0.0, 1e4, 1e4);
-  const auto r = Decode(Concat({good, no_date, no_fix}));
+  const Bytes good = NavPvt(fields);
+  PvtFields no_date_fields = fields;  // validDate unset: no time
+  no_date_fields.itow_ms += 1000;
+  no_date_fields.valid = 0x2;
+  PvtFields no_fix_fields = fields;  // a valid time without a fix
+  no_fix_fields.itow_ms += 2000;
+  no_fix_fields.fix_type = 0;
+  no_fix_fields.flags = 0;
+  const auto r = Decode(Concat({good, NavPvt(no_date_fields), NavPvt(no_fix_fields)}));
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r.value.fixes.size(), 2u);
   const ReceiverFix& f = r.value.fixes[0];
@@ -314,25 +300,11 @@ TEST(UbxNavPvt, TheReceiversFixAtTheGpsTimeOfItsUtcDate) {
   EXPECT_NEAR(f.pos_ecef.x(), (n + 45.321) * std::cos(lat) * std::cos(lon), 1e-3);
   EXPECT_NEAR(f.pos_ecef.z(), (n * (1.0 - e2) + 45.321) * std::sin(lat), 1e-3);
   EXPECT_FALSE(r.value.fixes[1].valid);  // no fix: kept, not valid
-  // A year no receiver writes (a corrupted field): no time, no fix.
-  const Bytes far = NavPvt(itow_ms,
-                           60000,
-                           8,
-                           13,
-                           14,
-                           9,
-                           35,
-                           0x3,
-                           3,
-                           0x1,
-                           17,
-                           114.1795123,
-                           22.3045678,
-                           45.321,
-                           1.25,
-                           2.5);
-  EXPECT_TRUE(Decode(far).value.fixes.empty());
   EXPECT_EQ(r.value.stats.rejected.at("NAV-PVT without a valid date and time"), 1u);
+  // A year no receiver writes (a corrupted field): no time, no fix.
+  PvtFields far = fields;
+  far.year = 60000;
+  EXPECT_TRUE(Decode(NavPvt(far)).value.fixes.empty());
 }
 
 // ---- SFRBX: a GPS LNAV ephemeris built here --------------------------------------------------
