@@ -12,6 +12,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "canyon/gnss/receiver_log.h"
@@ -75,12 +76,19 @@ double Pseudorange_m(std::int64_t travel_ns) {
   return (static_cast<double>(travel_ns) + kTimeOffsetNanos - kBiasNanos) * 1e-9 * kC;
 }
 
+// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
+// nullptr, so that a missing value fails the comparison instead of the test binary.
 const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
+  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
   const auto parsed = ObsCode::Parse(code);
-  for (const SatObservation& s : obs.epochs.at(epoch).sats) {
-    if (s.sat == sat) return obs.Find(s, *parsed);
+  if (epoch >= obs.epochs.size()) return &kAbsent;
+  for (const SatObservation& s : obs.epochs[epoch].sats) {
+    if (s.sat == sat) {
+      const ObsValue* v = obs.Find(s, *parsed);
+      return v ? v : &kAbsent;
+    }
   }
-  return nullptr;
+  return &kAbsent;
 }
 
 constexpr std::uint32_t kCodeLock = 1, kTowDecoded = 8, kGloTodDecoded = 128, kGalE1c2nd = 2048,
@@ -174,7 +182,7 @@ TEST(AndroidLog, CarrierPhaseDopplerAndLossOfLockFromTheAdrState) {
       EXPECT_TRUE(l == nullptr || !l->present) << i;
       continue;
     }
-    ASSERT_NE(l, nullptr) << i;
+    ASSERT_TRUE(l->present) << i;
     EXPECT_NEAR(l->value, (1000.25 + 10.0 * i) / lambda, 1e-6) << i;
     EXPECT_EQ(l->lli, expected_lli[i]) << i;
     EXPECT_NEAR(Value(r.value.obs, i, g09, "D1C")->value, 321.5 / lambda, 1e-6) << i;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -101,12 +102,19 @@ ReceiverReadOptions WithDate(const GpsTime& t) {
   return o;
 }
 
+// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
+// nullptr, so that a missing value fails the comparison instead of the test binary.
 const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
+  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
   const auto parsed = ObsCode::Parse(code);
-  for (const SatObservation& s : obs.epochs.at(epoch).sats) {
-    if (s.sat == sat) return obs.Find(s, *parsed);
+  if (epoch >= obs.epochs.size()) return &kAbsent;
+  for (const SatObservation& s : obs.epochs[epoch].sats) {
+    if (s.sat == sat) {
+      const ObsValue* v = obs.Find(s, *parsed);
+      return v ? v : &kAbsent;
+    }
   }
-  return nullptr;
+  return &kAbsent;
 }
 
 bool HasSat(const ObsEpoch& e, SatId sat) {

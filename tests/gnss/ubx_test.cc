@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -47,12 +48,19 @@ Bytes Rawx(double rcv_tow_s, int week, const std::vector<RawxMeas>& meas) {
   return UbxFrame(0x02, 0x15, w.bytes());
 }
 
+// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
+// nullptr, so that a missing value fails the comparison instead of the test binary.
 const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
+  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
   const auto parsed = ObsCode::Parse(code);
-  for (const SatObservation& s : obs.epochs.at(epoch).sats) {
-    if (s.sat == sat) return obs.Find(s, *parsed);
+  if (epoch >= obs.epochs.size()) return &kAbsent;
+  for (const SatObservation& s : obs.epochs[epoch].sats) {
+    if (s.sat == sat) {
+      const ObsValue* v = obs.Find(s, *parsed);
+      return v ? v : &kAbsent;
+    }
   }
-  return nullptr;
+  return &kAbsent;
 }
 
 Parsed<ReceiverLog> Decode(const Bytes& bytes) { return DecodeUbx(bytes, "test.ubx"); }
@@ -86,7 +94,7 @@ TEST(UbxRawx, ValuesFlagsAndStandardDeviationsOfTheMessage) {
   EXPECT_EQ(obs.epochs[0].time, GpsTime::FromWeekTow(kWeek, tow_s));
   const SatId g05{Constellation::kGps, 5}, g07{Constellation::kGps, 7},
       r03{Constellation::kGlonass, 3};
-  ASSERT_NE(Value(obs, 0, g05, "C1C"), nullptr);
+  ASSERT_TRUE(Value(obs, 0, g05, "C1C")->present);
   EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "C1C")->value, gps.pr_m);
   EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "L1C")->value, gps.cp_cycles);
   EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "D1C")->value, -1234.5);
@@ -98,7 +106,7 @@ TEST(UbxRawx, ValuesFlagsAndStandardDeviationsOfTheMessage) {
   EXPECT_DOUBLE_EQ(Value(obs, 0, r03, "C1C")->value, glo.pr_m);
   const ObsValue* no_pr = Value(obs, 0, g07, "C1C");
   EXPECT_TRUE(no_pr == nullptr || !no_pr->present);
-  ASSERT_NE(Value(obs, 0, g07, "L1C"), nullptr);
+  ASSERT_TRUE(Value(obs, 0, g07, "L1C")->present);
   EXPECT_TRUE(Value(obs, 0, g07, "L1C")->present);
   // GLONASS frequency number from freqId - 7, into the header's GLONASS SLOT / FRQ #.
   bool found_slot = false;
@@ -152,7 +160,7 @@ TEST(UbxRawx, LossOfLockFromTheLockTimeAndTheHalfCycleFlag) {
   const SatId g09{Constellation::kGps, 9};
   const int expected[] = {1, 0, 1, 0, 1};  // first; +1 s; +0.5 s in 1 s; +1 s; half-cycle change
   for (std::size_t i = 0; i < 5; ++i) {
-    ASSERT_NE(Value(r.value.obs, i, g09, "L1C"), nullptr);
+    ASSERT_TRUE(Value(r.value.obs, i, g09, "L1C")->present);
     EXPECT_EQ(Value(r.value.obs, i, g09, "L1C")->lli, expected[i]) << "epoch " << i;
   }
 }
