@@ -130,22 +130,17 @@ inline void ExpectSameBefore(const gnss::ObsData& clean,
   std::size_t compared = 0, differing = 0;
   std::string first_difference;
   for (const auto& [key, value] : a) {
-    if (std::get<0>(key) >= before_ns) continue;
-    const auto it = b.find(key);
-    const bool phase = std::get<2>(key)[0] == 'L';
-    if (it == b.end()) {
-      if (phase) continue;
-      ++differing;
-    } else if (!(it->second == value)) {
-      ++differing;
-    }
-    if (differing == 1 && first_difference.empty() && (it == b.end() || !(it->second == value))) {
-      first_difference = std::get<2>(key) + " of " +
-                         std::string(1, gnss::ToRinexLetter(std::get<1>(key).constellation)) +
-                         std::to_string(std::get<1>(key).prn) + " at ns " +
-                         std::to_string(std::get<0>(key));
-    }
+    const auto& [time_ns, sat, code] = key;
+    if (time_ns >= before_ns) continue;
     ++compared;
+    const auto it = b.find(key);
+    if (it == b.end() && code[0] == 'L') continue;  // a phase may be absent
+    if (it != b.end() && it->second == value) continue;
+    if (differing++ == 0) {
+      first_difference = code + " of " + std::string(1, gnss::ToRinexLetter(sat.constellation)) +
+                         std::to_string(sat.prn) + " at ns " + std::to_string(time_ns) +
+                         (it == b.end() ? " (absent)" : "");
+    }
   }
   EXPECT_EQ(differing, 0u) << what << ": " << differing << " of " << compared
                            << " values before the damage differ; first: " << first_difference;
@@ -156,7 +151,7 @@ inline void ExpectLocated(const gnss::Parsed<gnss::ReceiverLog>& r,
                           bool text,
                           const std::string& what) {
   for (const gnss::Diagnostic& d : r.warnings) {
-    if (d.message.find("more of this kind not listed") != std::string::npos) continue;
+    if (d.message.find("more of this kind") != std::string::npos) continue;  // the summaries
     if (text) {
       EXPECT_GT(d.line, 0) << what << ": " << d.ToString();
     } else {
