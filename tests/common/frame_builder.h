@@ -3,6 +3,7 @@
 // packing for RTCM payloads and little-endian byte writing for UBX payloads.
 #pragma once
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <cstring>
@@ -41,13 +42,16 @@ class LeWriter {
 };
 
 inline Bytes UbxFrame(std::uint8_t msg_class, std::uint8_t msg_id, const Bytes& payload) {
-  Bytes f = {0xB5,
-             0x62,
-             msg_class,
-             msg_id,
-             static_cast<std::uint8_t>(payload.size() & 0xFF),
-             static_cast<std::uint8_t>(payload.size() >> 8)};
-  f.insert(f.end(), payload.begin(), payload.end());
+  // Sized first, then filled (GCC 12 warns of a bounds overrun, falsely, when a short
+  // initializer list is grown by insert).
+  Bytes f(6 + payload.size());
+  f[0] = 0xB5;
+  f[1] = 0x62;
+  f[2] = msg_class;
+  f[3] = msg_id;
+  f[4] = static_cast<std::uint8_t>(payload.size() & 0xFF);
+  f[5] = static_cast<std::uint8_t>(payload.size() >> 8);
+  std::copy(payload.begin(), payload.end(), f.begin() + 6);
   std::uint8_t a = 0, b = 0;
   for (std::size_t i = 2; i < f.size(); ++i) {
     a = static_cast<std::uint8_t>(a + f[i]);
@@ -97,10 +101,11 @@ inline std::uint32_t TestCrc24q(const Bytes& data) {
 }
 
 inline Bytes Rtcm3Frame(const Bytes& message) {
-  Bytes f = {0xD3,
-             static_cast<std::uint8_t>((message.size() >> 8) & 0x03),
-             static_cast<std::uint8_t>(message.size() & 0xFF)};
-  f.insert(f.end(), message.begin(), message.end());
+  Bytes f(3 + message.size());
+  f[0] = 0xD3;
+  f[1] = static_cast<std::uint8_t>((message.size() >> 8) & 0x03);
+  f[2] = static_cast<std::uint8_t>(message.size() & 0xFF);
+  std::copy(message.begin(), message.end(), f.begin() + 3);
   const std::uint32_t crc = TestCrc24q(f);
   f.push_back(static_cast<std::uint8_t>(crc >> 16));
   f.push_back(static_cast<std::uint8_t>(crc >> 8));

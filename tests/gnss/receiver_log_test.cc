@@ -113,7 +113,9 @@ TEST(ReceiverLogSamples, EqualConvbinsRinexValueForValue) {
       EXPECT_TRUE(!rtcm && o.code[0] == 'L' && above) << stem << ": only canyon has " << o.code;
       explained += above ? 1 : 0;
     }
-    if (!rtcm) EXPECT_EQ(explained, 71u);
+    if (!rtcm) {
+      EXPECT_EQ(explained, 71u);
+    }
     if (rtcm) {
       const auto nav = ReadRinexNavFile(testing::TestDataPath(stem + ".convbin.nav"));
       ASSERT_TRUE(nav.ok());

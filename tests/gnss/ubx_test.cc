@@ -128,7 +128,9 @@ TEST(UbxRawx, ValuesFlagsAndStandardDeviationsOfTheMessage) {
       EXPECT_DOUBLE_EQ(q.doppler_std_hz, 0.002 * 16);
       EXPECT_DOUBLE_EQ(q.lock_time_s, 20.0);
     }
-    if (q.sat == r03) EXPECT_LT(q.phase_std_cycles, 0.0);
+    if (q.sat == r03) {
+      EXPECT_LT(q.phase_std_cycles, 0.0);
+    }
   }
   EXPECT_TRUE(found_quality);
   EXPECT_EQ(r.value.stats.messages.at("RXM-RAWX"), 1u);

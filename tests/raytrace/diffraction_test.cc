@@ -316,7 +316,9 @@ TEST(DiffractionAmongSolids, NoneAtATowerCornerInItsPodiumsWall) {
       FindDiffractions(*scene, edges, Vector3d(50, -20, 1.5), sat, MeshFrameOptions());
   ASSERT_EQ(OnVerticalLine(real, 40, 0, 8).below, 1);
   for (const DiffractionPath& p : real) {
-    if (std::abs(p.point_enu.x() - 40) < 1e-6) EXPECT_NEAR(p.point_enu.z(), z_q, 1e-9);
+    if (std::abs(p.point_enu.x() - 40) < 1e-6) {
+      EXPECT_NEAR(p.point_enu.z(), z_q, 1e-9);
+    }
   }
 }
 
