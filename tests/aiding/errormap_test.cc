@@ -4,6 +4,7 @@
 // 20 x 20 grid by rank correlation); closed forms under an open sky and inside a building; the
 // look-up; the CSV read back; located errors.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -355,6 +356,101 @@ TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
       same_class,
       setups.size());
   EXPECT_GE(rho, 0.7);
+}
+
+// Issue 16: the same on a dense city of LoD1 structures (the lod1-stress preset: tiered
+// 200-260 m towers as overlapping prisms on 5-10 m podiums, touching and overlapping blocks,
+// courtyards), a 15 x 15 grid at 12 m over its 200 m, GPS + GLONASS, 30 s: Spearman >= 0.7 as
+// on the generated city above. The time of the map is printed (the closing note's figure).
+TEST(ErrorMap, RankCorrelationOnADenseLod1City) {
+  constexpr double kSpan_s = 30.0;
+  constexpr char kScenario[] = R"(name: lod1-stress
+city:
+  generate: {preset: lod1-stress, seed: 1, size_m: 200}
+  origin: {lat_deg: 22.2984, lon_deg: 114.1792, height_m: 0}
+time:
+  start: "2020-06-03 03:00:00"
+  duration_s: 30
+  interval_s: 1
+constellations: [G, R]
+receivers:
+  - {id: RX1, model: ublox-m8t, lat_deg: 22.2984, lon_deg: 114.1792, height_m: 1.5}
+models: {diffraction: true, noise: true, atmosphere_residuals: true}
+seed: 5
+)";
+  const auto scenario = scenarios::ParseScenario(kScenario, "lod1-stress.yaml", "");
+  ASSERT_TRUE(scenario.ok()) << scenario.errors.front().ToString();
+  scenarios::RunOptions run;
+  run.threads = 2;
+  const auto prepared = scenarios::PrepareScenario(scenario.value, run);
+  ASSERT_TRUE(prepared.ok()) << prepared.errors.front().ToString();
+  const scenarios::PreparedScenario& p = prepared.value;
+  ErrorMapOptions o = FiveReceiversMapOptions(p, /*diffraction=*/true);
+  constexpr int kSide = 15;
+  o.grid = ErrorMapGrid{-90.0, -90.0, 90.0, 90.0, 12.0};
+  o.window_s = kSpan_s;
+  o.step_s = 10.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ErrorMapResult predicted = ComputeErrorMap(o, p.nav, p.city());
+  const double map_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(predicted.map.points.size(), static_cast<std::size_t>(kSide * kSide));
+
+  sim::SimulationOptions noisy = p.options;
+  noisy.seed = 20261222;
+  noisy.threads = 2;
+  std::vector<sim::ReceiverSetup> setups;
+  std::vector<std::size_t> slots;
+  std::vector<Eigen::Vector3d> truth;
+  for (int row = 0; row < kSide; ++row) {
+    for (int col = 0; col < kSide; ++col) {
+      const std::size_t slot = static_cast<std::size_t>(row * kSide + col);
+      if (predicted.map.points[slot].state == PointState::kInsideBuilding) continue;
+      sim::ReceiverSetup rx;
+      rx.id = "dense-" + std::to_string(slot);
+      rx.model = p.receivers.front().model;
+      const gnss::Geodetic g = predicted.map.PointGeodetic(row, col);
+      rx.motion = sim::ReceiverMotion::Static(g);
+      setups.push_back(rx);
+      slots.push_back(slot);
+      truth.push_back(gnss::EcefFromGeodetic(g));
+    }
+  }
+  ASSERT_GT(setups.size(), 50u);
+  const sim::SimulationResult runs = sim::Simulate(setups, p.nav, p.city(), noisy);
+  gnss::SppOptions spp = o.spp;
+  spp.systems = o.systems;
+  const gnss::SppSolver solver(spp);
+  const double kNoFix = 1e9;
+  std::vector<double> pred, act, pred_fixed, act_fixed;
+  int same_class = 0, both_no_fix = 0;
+  for (std::size_t k = 0; k < setups.size(); ++k) {
+    const ErrorMapPoint& m = predicted.map.points[slots[k]];
+    const Actual a = MeanOf(HorizontalErrors(runs.receivers[k], p.nav, solver, truth[k]));
+    const double pe = m.state == PointState::kFix ? m.error_m : kNoFix;
+    const double ae = a.fixes > 0 ? a.mean_m : kNoFix;
+    pred.push_back(pe);
+    act.push_back(ae);
+    if (pe < kNoFix && ae < kNoFix) {
+      pred_fixed.push_back(pe);
+      act_fixed.push_back(ae);
+    }
+    both_no_fix += pe == kNoFix && ae == kNoFix;
+    const std::string pc =
+        m.state == PointState::kFix ? std::string(ToString(m.error_class)) : std::string("no-fix");
+    same_class += pc == ClassName(o.thresholds, a);
+  }
+  const double rho = Spearman(pred, act);
+  const double rho_fixed = pred_fixed.size() > 2 ? Spearman(pred_fixed, act_fixed) : 0.0;
+  std::printf("lod1-stress grid %d x %d at 12 m: %zu outdoor points, the map in %.1f s on 2 "
+              "threads; no fix in both %d; Spearman (no fix = largest) %.3f, over the %zu points "
+              "with a fix in both %.3f; same class %d/%zu\n",
+              kSide, kSide, setups.size(), map_s, both_no_fix, rho, pred_fixed.size(), rho_fixed,
+              same_class, setups.size());
+  EXPECT_GE(rho, 0.7);
+  // Not carried by the no-fix points alone: most points have a fix, and those rank alike too.
+  EXPECT_GE(pred_fixed.size(), setups.size() / 2);
+  EXPECT_GE(rho_fixed, 0.7);
 }
 
 // ---------------------------------------------------------------------------------------------
