@@ -274,25 +274,27 @@ TEST(ErrorMap, FiveReceiversClassEqualsTheirActualLsClass) {
       agree_off);
 }
 
-// Over a 20 x 20 grid of the five-receivers city (10 m spacing, diffraction on, 30 s): Spearman's
-// rank correlation between the predicted error (every 10 s) and the mean LS error of independent
-// noisy simulations (1 Hz, noise and atmosphere residuals on, another seed and other receiver
-// ids) at the same points, >= 0.7. No fix ranks
-// as the largest error (ties at the mean rank); the correlation over the points with a fix in
-// both is printed too.
-TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
-  constexpr double kSpan_s = 30.0;
-  const scenarios::PreparedScenario p = PrepareFiveReceivers(kSpan_s);
-  ErrorMapOptions o = FiveReceiversMapOptions(p, /*diffraction=*/true);
-  o.grid = ErrorMapGrid{-100.0, -100.0, 100.0, 100.0, 10.0};
-  o.window_s = kSpan_s;
-  o.step_s = 10.0;
-  const ErrorMapResult predicted = ComputeErrorMap(o, p.nav, p.city());
-  ASSERT_EQ(predicted.map.points.size(), 400u);
+// The predicted map against independent noisy simulations at its outdoor points: static
+// receivers of the map's model (1 Hz over the map's window, noise and atmosphere residuals on,
+// another seed and other receiver ids), each one's mean LS error beside the predicted one. No
+// fix ranks as the largest error (ties at the mean rank).
+struct RankAgreement {
+  std::size_t points = 0;  // outdoor points simulated
+  int both_no_fix = 0, only_predicted_no_fix = 0, only_actual_no_fix = 0, same_class = 0;
+  double rho = 0.0;                // Spearman, no fix = largest
+  std::size_t fixed_in_both = 0;   // points with a fix in both
+  double rho_fixed = 0.0;          // Spearman over those
+};
 
-  // The independent runs: every outdoor point, 1 Hz over the span, everything on.
+RankAgreement AgainstNoisySimulations(const scenarios::PreparedScenario& p,
+                                      const ErrorMapOptions& o,
+                                      const ErrorMapResult& predicted,
+                                      int rows,
+                                      int cols,
+                                      std::uint64_t seed,
+                                      const std::string& id_prefix) {
   sim::SimulationOptions noisy = p.options;
-  noisy.seed = 20240917;
+  noisy.seed = seed;
   noisy.threads = 2;
   noisy.models.diffraction = true;
   noisy.models.noise = true;
@@ -300,12 +302,13 @@ TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
   std::vector<sim::ReceiverSetup> setups;
   std::vector<std::size_t> slots;
   std::vector<Eigen::Vector3d> truth;
-  for (int row = 0; row < 20; ++row) {
-    for (int col = 0; col < 20; ++col) {
-      const std::size_t slot = static_cast<std::size_t>(row) * 20 + static_cast<std::size_t>(col);
+  for (int row = 0; row < rows; ++row) {
+    for (int col = 0; col < cols; ++col) {
+      const std::size_t slot = static_cast<std::size_t>(row) * static_cast<std::size_t>(cols) +
+                               static_cast<std::size_t>(col);
       if (predicted.map.points[slot].state == PointState::kInsideBuilding) continue;
       sim::ReceiverSetup rx;
-      rx.id = "noisy-" + std::to_string(slot);
+      rx.id = id_prefix + std::to_string(slot);
       rx.model = p.receivers.front().model;
       const gnss::Geodetic g = predicted.map.PointGeodetic(row, col);
       rx.motion = sim::ReceiverMotion::Static(g);
@@ -314,13 +317,15 @@ TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
       truth.push_back(gnss::EcefFromGeodetic(g));
     }
   }
+  RankAgreement r;
+  r.points = setups.size();
+  if (setups.empty()) return r;
   const sim::SimulationResult runs = sim::Simulate(setups, p.nav, p.city(), noisy);
   gnss::SppOptions spp = o.spp;
   spp.systems = o.systems;
   const gnss::SppSolver solver(spp);
   const double kNoFix = 1e9;  // ranks above every error
   std::vector<double> pred, act, pred_fixed, act_fixed;
-  int both_no_fix = 0, only_pred_no_fix = 0, only_act_no_fix = 0, same_class = 0;
   for (std::size_t k = 0; k < setups.size(); ++k) {
     const ErrorMapPoint& m = predicted.map.points[slots[k]];
     const Actual a = MeanOf(HorizontalErrors(runs.receivers[k], p.nav, solver, truth[k]));
@@ -332,36 +337,47 @@ TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
       pred_fixed.push_back(pe);
       act_fixed.push_back(ae);
     }
-    both_no_fix += pe == kNoFix && ae == kNoFix;
-    only_pred_no_fix += pe == kNoFix && ae < kNoFix;
-    only_act_no_fix += pe < kNoFix && ae == kNoFix;
+    r.both_no_fix += pe == kNoFix && ae == kNoFix;
+    r.only_predicted_no_fix += pe == kNoFix && ae < kNoFix;
+    r.only_actual_no_fix += pe < kNoFix && ae == kNoFix;
     const std::string pc =
         m.state == PointState::kFix ? std::string(ToString(m.error_class)) : std::string("no-fix");
-    same_class += pc == ClassName(o.thresholds, a);
+    r.same_class += pc == ClassName(o.thresholds, a);
   }
-  const double rho = Spearman(pred, act);
-  const double rho_fixed = pred_fixed.size() > 2 ? Spearman(pred_fixed, act_fixed) : 0.0;
+  r.rho = Spearman(pred, act);
+  r.fixed_in_both = pred_fixed.size();
+  r.rho_fixed = pred_fixed.size() > 2 ? Spearman(pred_fixed, act_fixed) : 0.0;
+  return r;
+}
+
+// Over a 20 x 20 grid of the five-receivers city (10 m spacing, diffraction on, 30 s): Spearman's
+// rank correlation between the predicted error (every 10 s) and the mean LS error of independent
+// noisy simulations at the same points, >= 0.7; the correlation over the points with a fix in
+// both is printed too.
+TEST(ErrorMap, RankCorrelationWithNoisySimulationsOverAGrid) {
+  constexpr double kSpan_s = 30.0;
+  const scenarios::PreparedScenario p = PrepareFiveReceivers(kSpan_s);
+  ErrorMapOptions o = FiveReceiversMapOptions(p, /*diffraction=*/true);
+  o.grid = ErrorMapGrid{-100.0, -100.0, 100.0, 100.0, 10.0};
+  o.window_s = kSpan_s;
+  o.step_s = 10.0;
+  const ErrorMapResult predicted = ComputeErrorMap(o, p.nav, p.city());
+  ASSERT_EQ(predicted.map.points.size(), 400u);
+  const RankAgreement r = AgainstNoisySimulations(p, o, predicted, 20, 20, 20240917, "noisy-");
   std::printf(
       "grid 20 x 20 at 10 m: %zu outdoor points; no fix in both %d, only predicted %d, only "
       "actual %d\nSpearman (no fix = largest) %.3f over %zu points; over the %zu points with a "
       "fix in both %.3f; same class (no-fix its own) %d/%zu\n",
-      setups.size(),
-      both_no_fix,
-      only_pred_no_fix,
-      only_act_no_fix,
-      rho,
-      pred.size(),
-      pred_fixed.size(),
-      rho_fixed,
-      same_class,
-      setups.size());
-  EXPECT_GE(rho, 0.7);
+      r.points, r.both_no_fix, r.only_predicted_no_fix, r.only_actual_no_fix, r.rho, r.points,
+      r.fixed_in_both, r.rho_fixed, r.same_class, r.points);
+  EXPECT_GE(r.rho, 0.7);
 }
 
 // Issue 16: the same on a dense city of LoD1 structures (the lod1-stress preset: tiered
 // 200-260 m towers as overlapping prisms on 5-10 m podiums, touching and overlapping blocks,
 // courtyards), a 15 x 15 grid at 12 m over its 200 m, GPS + GLONASS, 30 s: Spearman >= 0.7 as
-// on the generated city above. The time of the map is printed (the closing note's figure).
+// on the generated city above, also over the points with a fix in both. The time of the map is
+// printed (the closing note's figure).
 TEST(ErrorMap, RankCorrelationOnADenseLod1City) {
   constexpr double kSpan_s = 30.0;
   constexpr char kScenario[] = R"(name: lod1-stress
@@ -395,62 +411,17 @@ seed: 5
   const double map_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(predicted.map.points.size(), static_cast<std::size_t>(kSide * kSide));
-
-  sim::SimulationOptions noisy = p.options;
-  noisy.seed = 20261222;
-  noisy.threads = 2;
-  std::vector<sim::ReceiverSetup> setups;
-  std::vector<std::size_t> slots;
-  std::vector<Eigen::Vector3d> truth;
-  for (int row = 0; row < kSide; ++row) {
-    for (int col = 0; col < kSide; ++col) {
-      const std::size_t slot = static_cast<std::size_t>(row * kSide + col);
-      if (predicted.map.points[slot].state == PointState::kInsideBuilding) continue;
-      sim::ReceiverSetup rx;
-      rx.id = "dense-" + std::to_string(slot);
-      rx.model = p.receivers.front().model;
-      const gnss::Geodetic g = predicted.map.PointGeodetic(row, col);
-      rx.motion = sim::ReceiverMotion::Static(g);
-      setups.push_back(rx);
-      slots.push_back(slot);
-      truth.push_back(gnss::EcefFromGeodetic(g));
-    }
-  }
-  ASSERT_GT(setups.size(), 50u);
-  const sim::SimulationResult runs = sim::Simulate(setups, p.nav, p.city(), noisy);
-  gnss::SppOptions spp = o.spp;
-  spp.systems = o.systems;
-  const gnss::SppSolver solver(spp);
-  const double kNoFix = 1e9;
-  std::vector<double> pred, act, pred_fixed, act_fixed;
-  int same_class = 0, both_no_fix = 0;
-  for (std::size_t k = 0; k < setups.size(); ++k) {
-    const ErrorMapPoint& m = predicted.map.points[slots[k]];
-    const Actual a = MeanOf(HorizontalErrors(runs.receivers[k], p.nav, solver, truth[k]));
-    const double pe = m.state == PointState::kFix ? m.error_m : kNoFix;
-    const double ae = a.fixes > 0 ? a.mean_m : kNoFix;
-    pred.push_back(pe);
-    act.push_back(ae);
-    if (pe < kNoFix && ae < kNoFix) {
-      pred_fixed.push_back(pe);
-      act_fixed.push_back(ae);
-    }
-    both_no_fix += pe == kNoFix && ae == kNoFix;
-    const std::string pc =
-        m.state == PointState::kFix ? std::string(ToString(m.error_class)) : std::string("no-fix");
-    same_class += pc == ClassName(o.thresholds, a);
-  }
-  const double rho = Spearman(pred, act);
-  const double rho_fixed = pred_fixed.size() > 2 ? Spearman(pred_fixed, act_fixed) : 0.0;
+  const RankAgreement r = AgainstNoisySimulations(p, o, predicted, kSide, kSide, 20261222, "dense-");
+  ASSERT_GT(r.points, 50u);
   std::printf("lod1-stress grid %d x %d at 12 m: %zu outdoor points, the map in %.1f s on 2 "
               "threads; no fix in both %d; Spearman (no fix = largest) %.3f, over the %zu points "
               "with a fix in both %.3f; same class %d/%zu\n",
-              kSide, kSide, setups.size(), map_s, both_no_fix, rho, pred_fixed.size(), rho_fixed,
-              same_class, setups.size());
-  EXPECT_GE(rho, 0.7);
+              kSide, kSide, r.points, map_s, r.both_no_fix, r.rho, r.fixed_in_both, r.rho_fixed,
+              r.same_class, r.points);
+  EXPECT_GE(r.rho, 0.7);
   // Not carried by the no-fix points alone: most points have a fix, and those rank alike too.
-  EXPECT_GE(pred_fixed.size(), setups.size() / 2);
-  EXPECT_GE(rho_fixed, 0.7);
+  EXPECT_GE(r.fixed_in_both, r.points / 2);
+  EXPECT_GE(r.rho_fixed, 0.7);
 }
 
 // ---------------------------------------------------------------------------------------------
