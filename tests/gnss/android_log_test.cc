@@ -17,6 +17,7 @@
 
 #include "canyon/gnss/receiver_log.h"
 #include "frame_builder.h"
+#include "obs_lookup.h"
 
 namespace canyon::gnss {
 namespace {
@@ -76,20 +77,7 @@ double Pseudorange_m(std::int64_t travel_ns) {
   return (static_cast<double>(travel_ns) + kTimeOffsetNanos - kBiasNanos) * 1e-9 * kC;
 }
 
-// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
-// nullptr, so that a missing value fails the comparison instead of the test binary.
-const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
-  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
-  const auto parsed = ObsCode::Parse(code);
-  if (epoch >= obs.epochs.size()) return &kAbsent;
-  for (const SatObservation& s : obs.epochs[epoch].sats) {
-    if (s.sat == sat) {
-      const ObsValue* v = obs.Find(s, *parsed);
-      return v ? v : &kAbsent;
-    }
-  }
-  return &kAbsent;
-}
+using testing::ObsValueAt;
 
 constexpr std::uint32_t kCodeLock = 1, kTowDecoded = 8, kGloTodDecoded = 128, kGalE1c2nd = 2048,
                         kTowKnown = 16384;
@@ -123,17 +111,17 @@ TEST(AndroidLog, PseudorangesOfEachConstellationFromTheDocumentedDefinition) {
   ASSERT_EQ(obs.epochs.size(), 1u);
   EXPECT_EQ(obs.epochs[0].time, GpsTime::FromWeekTowNs(kWeek, kTowNs));
   EXPECT_NEAR(
-      Value(obs, 0, {Constellation::kGps, 5}, "C1C")->value, Pseudorange_m(gps_travel), 1e-6);
+      ObsValueAt(obs, 0, {Constellation::kGps, 5}, "C1C")->value, Pseudorange_m(gps_travel), 1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, {Constellation::kGalileo, 11}, "C1C")->value, Pseudorange_m(gal_travel), 1e-6);
+      ObsValueAt(obs, 0, {Constellation::kGalileo, 11}, "C1C")->value, Pseudorange_m(gal_travel), 1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, {Constellation::kGalileo, 12}, "C1C")->value, Pseudorange_m(gal2_travel), 1e-6);
+      ObsValueAt(obs, 0, {Constellation::kGalileo, 12}, "C1C")->value, Pseudorange_m(gal2_travel), 1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, {Constellation::kBeidou, 20}, "C2I")->value, Pseudorange_m(bds_travel), 1e-6);
+      ObsValueAt(obs, 0, {Constellation::kBeidou, 20}, "C2I")->value, Pseudorange_m(bds_travel), 1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, {Constellation::kGlonass, 5}, "C1C")->value, Pseudorange_m(glo_travel), 1e-6);
+      ObsValueAt(obs, 0, {Constellation::kGlonass, 5}, "C1C")->value, Pseudorange_m(glo_travel), 1e-6);
   for (const int prn : {7, 8}) {
-    const ObsValue* v = Value(obs, 0, {Constellation::kGps, prn}, "C1C");
+    const ObsValue* v = ObsValueAt(obs, 0, {Constellation::kGps, prn}, "C1C");
     EXPECT_TRUE(v == nullptr || !v->present) << prn;
   }
   EXPECT_EQ(r.value.stats.rejected.at(
@@ -177,7 +165,7 @@ TEST(AndroidLog, CarrierPhaseDopplerAndLossOfLockFromTheAdrState) {
   ASSERT_EQ(r.value.obs.epochs.size(), 6u);
   const SatId g09{Constellation::kGps, 9};
   for (std::size_t i = 0; i < 6; ++i) {
-    const ObsValue* l = Value(r.value.obs, i, g09, "L1C");
+    const ObsValue* l = ObsValueAt(r.value.obs, i, g09, "L1C");
     if (expected_lli[i] < 0) {
       EXPECT_TRUE(l == nullptr || !l->present) << i;
       continue;
@@ -185,7 +173,7 @@ TEST(AndroidLog, CarrierPhaseDopplerAndLossOfLockFromTheAdrState) {
     ASSERT_TRUE(l->present) << i;
     EXPECT_NEAR(l->value, (1000.25 + 10.0 * i) / lambda, 1e-6) << i;
     EXPECT_EQ(l->lli, expected_lli[i]) << i;
-    EXPECT_NEAR(Value(r.value.obs, i, g09, "D1C")->value, 321.5 / lambda, 1e-6) << i;
+    EXPECT_NEAR(ObsValueAt(r.value.obs, i, g09, "D1C")->value, 321.5 / lambda, 1e-6) << i;
   }
 }
 

@@ -16,6 +16,7 @@
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/receiver_log.h"
 #include "frame_builder.h"
+#include "obs_lookup.h"
 
 namespace canyon::gnss {
 namespace {
@@ -102,20 +103,7 @@ ReceiverReadOptions WithDate(const GpsTime& t) {
   return o;
 }
 
-// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
-// nullptr, so that a missing value fails the comparison instead of the test binary.
-const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
-  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
-  const auto parsed = ObsCode::Parse(code);
-  if (epoch >= obs.epochs.size()) return &kAbsent;
-  for (const SatObservation& s : obs.epochs[epoch].sats) {
-    if (s.sat == sat) {
-      const ObsValue* v = obs.Find(s, *parsed);
-      return v ? v : &kAbsent;
-    }
-  }
-  return &kAbsent;
-}
+using testing::ObsValueAt;
 
 bool HasSat(const ObsEpoch& e, SatId sat) {
   for (const SatObservation& s : e.sats) {
@@ -146,30 +134,30 @@ TEST(Rtcm3Msm7, RoughAndFineRangesReassembled) {
   };
   const SatId G03{Constellation::kGps, 3}, G17{Constellation::kGps, 17};
   EXPECT_NEAR(
-      Value(obs, 0, G03, "C1C")->value, range_ms(g03, std::ldexp(123456.0, -29)) * kC * 1e-3, 1e-6);
-  EXPECT_NEAR(Value(obs, 0, G03, "C2L")->value,
+      ObsValueAt(obs, 0, G03, "C1C")->value, range_ms(g03, std::ldexp(123456.0, -29)) * kC * 1e-3, 1e-6);
+  EXPECT_NEAR(ObsValueAt(obs, 0, G03, "C2L")->value,
               range_ms(g03, std::ldexp(-234567.0, -29)) * kC * 1e-3,
               1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, G17, "C1C")->value, range_ms(g17, std::ldexp(-5.0, -29)) * kC * 1e-3, 1e-6);
+      ObsValueAt(obs, 0, G17, "C1C")->value, range_ms(g17, std::ldexp(-5.0, -29)) * kC * 1e-3, 1e-6);
   // Phase in cycles: the range in metres times f / c.
-  EXPECT_NEAR(Value(obs, 0, G03, "L1C")->value,
+  EXPECT_NEAR(ObsValueAt(obs, 0, G03, "L1C")->value,
               range_ms(g03, std::ldexp(3456789.0, -31)) * 1e-3 * l1,
               1e-6);
-  EXPECT_NEAR(Value(obs, 0, G03, "L2L")->value,
+  EXPECT_NEAR(ObsValueAt(obs, 0, G03, "L2L")->value,
               range_ms(g03, std::ldexp(-1234567.0, -31)) * 1e-3 * l2,
               1e-6);
   // Doppler = -(rough + fine phase-range rate) f / c.
-  EXPECT_NEAR(Value(obs, 0, G03, "D1C")->value, -(-1234 + 0.1234) * l1 / kC, 1e-6);
-  EXPECT_NEAR(Value(obs, 0, G03, "D2L")->value, -(-1234 - 0.4321) * l2 / kC, 1e-6);
-  EXPECT_NEAR(Value(obs, 0, G17, "D1C")->value, -2345 * l1 / kC, 1e-6);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, G03, "S1C")->value, 45.5);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, G03, "S2L")->value, 612 / 16.0);
+  EXPECT_NEAR(ObsValueAt(obs, 0, G03, "D1C")->value, -(-1234 + 0.1234) * l1 / kC, 1e-6);
+  EXPECT_NEAR(ObsValueAt(obs, 0, G03, "D2L")->value, -(-1234 - 0.4321) * l2 / kC, 1e-6);
+  EXPECT_NEAR(ObsValueAt(obs, 0, G17, "D1C")->value, -2345 * l1 / kC, 1e-6);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, G03, "S1C")->value, 45.5);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, G03, "S2L")->value, 612 / 16.0);
   // The first phase of each signal: LLI bit 0; DF420 = 1: the half-cycle bit.
-  EXPECT_EQ(Value(obs, 0, G03, "L1C")->lli, 1);
-  EXPECT_EQ(Value(obs, 0, G03, "L2L")->lli, 1 | 2);
+  EXPECT_EQ(ObsValueAt(obs, 0, G03, "L1C")->lli, 1);
+  EXPECT_EQ(ObsValueAt(obs, 0, G03, "L2L")->lli, 1 | 2);
   // No cell for G17 2L.
-  const ObsValue* none = Value(obs, 0, G17, "C2L");
+  const ObsValue* none = ObsValueAt(obs, 0, G17, "C2L");
   EXPECT_TRUE(none == nullptr || !none->present);
   // Lock time: DF407 = 500 is 2^(k+1) (i - 64 - 32k) + 64 2^k ms with k = (500 - 64) / 32 = 13.
   for (const SignalQuality& q : r.value.quality) {
@@ -210,16 +198,16 @@ TEST(Rtcm3Msm7, LossOfLockFromTheLockTimeIndicator) {
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r.value.obs.epochs.size(), 3u);
   const SatId g05{Constellation::kGps, 5};
-  EXPECT_EQ(Value(r.value.obs, 0, g05, "L1C")->lli, 1);  // first
+  EXPECT_EQ(ObsValueAt(r.value.obs, 0, g05, "L1C")->lli, 1);  // first
   // 60 ms then, 1 s later, at most 66 ms (indicator 64 = [64, 66) ms): lock lost in between.
-  EXPECT_EQ(Value(r.value.obs, 1, g05, "L1C")->lli, 1);
+  EXPECT_EQ(ObsValueAt(r.value.obs, 1, g05, "L1C")->lli, 1);
   // The indicator decreased: lost.
-  EXPECT_EQ(Value(r.value.obs, 2, g05, "L1C")->lli, 1);
+  EXPECT_EQ(ObsValueAt(r.value.obs, 2, g05, "L1C")->lli, 1);
   const Bytes steady = Concat({epoch(1000, 60), epoch(1005, 65), epoch(1010, 70)});
   const auto s = DecodeRtcm3(steady, "test.rtcm3", WithDate(At(kWeek, 0.0)));
   ASSERT_EQ(s.value.obs.epochs.size(), 3u);
-  EXPECT_EQ(Value(s.value.obs, 1, g05, "L1C")->lli, 0);
-  EXPECT_EQ(Value(s.value.obs, 2, g05, "L1C")->lli, 0);
+  EXPECT_EQ(ObsValueAt(s.value.obs, 1, g05, "L1C")->lli, 0);
+  EXPECT_EQ(ObsValueAt(s.value.obs, 2, g05, "L1C")->lli, 0);
 }
 
 // The 1020 layout up to N4 (table 3.5-11), 360 bits: slot, frequency channel, x position.
@@ -263,14 +251,14 @@ TEST(Rtcm3Glonass, FrequencyFrom1020ForMsm4AndFromTheExtendedInfoOfMsm5) {
   const SatId R05{Constellation::kGlonass, 5}, R07{Constellation::kGlonass, 7};
   const double range5_ms = 68 + 512 / 1024.0;
   EXPECT_NEAR(
-      Value(obs, 0, R05, "C1C")->value, (range5_ms + std::ldexp(2000.0, -24)) * kC * 1e-3, 1e-6);
+      ObsValueAt(obs, 0, R05, "C1C")->value, (range5_ms + std::ldexp(2000.0, -24)) * kC * 1e-3, 1e-6);
   EXPECT_NEAR(
-      Value(obs, 0, R05, "L1C")->value, (range5_ms + std::ldexp(40000.0, -29)) * 1e-3 * f5, 1e-6);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, R05, "S1C")->value, 41.0);
+      ObsValueAt(obs, 0, R05, "L1C")->value, (range5_ms + std::ldexp(40000.0, -29)) * 1e-3 * f5, 1e-6);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, R05, "S1C")->value, 41.0);
   const double range7_ms = 69 + 256 / 1024.0;
   EXPECT_NEAR(
-      Value(obs, 0, R07, "L1C")->value, (range7_ms + std::ldexp(-50000.0, -29)) * 1e-3 * f7, 1e-6);
-  EXPECT_NEAR(Value(obs, 0, R07, "D1C")->value, -(100 + 0.5) * f7 / kC, 1e-6);
+      ObsValueAt(obs, 0, R07, "L1C")->value, (range7_ms + std::ldexp(-50000.0, -29)) * 1e-3 * f7, 1e-6);
+  EXPECT_NEAR(ObsValueAt(obs, 0, R07, "D1C")->value, -(100 + 0.5) * f7 / kC, 1e-6);
   std::map<SatId, int> slots(obs.header.glonass_slots.begin(), obs.header.glonass_slots.end());
   EXPECT_EQ(slots.at(R05), -3);
   EXPECT_EQ(slots.at(R07), 5);
@@ -287,8 +275,8 @@ TEST(Rtcm3Glonass, PhaseWithoutAFrequencyNumberIsRejectedNotGuessed) {
   const auto r = DecodeRtcm3(msm4, "test.rtcm3", WithDate(At(kWeek, 216000.0)));
   ASSERT_EQ(r.value.obs.epochs.size(), 1u);
   const SatId R09{Constellation::kGlonass, 9};
-  EXPECT_TRUE(Value(r.value.obs, 0, R09, "C1C")->present);
-  const ObsValue* phase = Value(r.value.obs, 0, R09, "L1C");
+  EXPECT_TRUE(ObsValueAt(r.value.obs, 0, R09, "C1C")->present);
+  const ObsValue* phase = ObsValueAt(r.value.obs, 0, R09, "L1C");
   EXPECT_TRUE(phase == nullptr || !phase->present);
   EXPECT_EQ(r.value.stats.rejected.at(
                 "GLONASS phase without a frequency number (no 1020 or MSM5/7 gives it)"),

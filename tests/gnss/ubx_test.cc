@@ -15,6 +15,7 @@
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/receiver_log.h"
 #include "frame_builder.h"
+#include "obs_lookup.h"
 
 namespace canyon::gnss {
 namespace {
@@ -48,20 +49,7 @@ Bytes Rawx(double rcv_tow_s, int week, const std::vector<RawxMeas>& meas) {
   return UbxFrame(0x02, 0x15, w.bytes());
 }
 
-// The value of `code` of `sat` at an epoch; an absent one (present = false, NaN) rather than
-// nullptr, so that a missing value fails the comparison instead of the test binary.
-const ObsValue* Value(const ObsData& obs, std::size_t epoch, SatId sat, const char* code) {
-  static const ObsValue kAbsent{std::numeric_limits<double>::quiet_NaN(), false, 0, 0};
-  const auto parsed = ObsCode::Parse(code);
-  if (epoch >= obs.epochs.size()) return &kAbsent;
-  for (const SatObservation& s : obs.epochs[epoch].sats) {
-    if (s.sat == sat) {
-      const ObsValue* v = obs.Find(s, *parsed);
-      return v ? v : &kAbsent;
-    }
-  }
-  return &kAbsent;
-}
+using testing::ObsValueAt;
 
 Parsed<ReceiverLog> Decode(const Bytes& bytes) { return DecodeUbx(bytes, "test.ubx"); }
 
@@ -94,20 +82,20 @@ TEST(UbxRawx, ValuesFlagsAndStandardDeviationsOfTheMessage) {
   EXPECT_EQ(obs.epochs[0].time, GpsTime::FromWeekTow(kWeek, tow_s));
   const SatId g05{Constellation::kGps, 5}, g07{Constellation::kGps, 7},
       r03{Constellation::kGlonass, 3};
-  ASSERT_TRUE(Value(obs, 0, g05, "C1C")->present);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "C1C")->value, gps.pr_m);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "L1C")->value, gps.cp_cycles);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "D1C")->value, -1234.5);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, g05, "S1C")->value, 43.0);
+  ASSERT_TRUE(ObsValueAt(obs, 0, g05, "C1C")->present);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, g05, "C1C")->value, gps.pr_m);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, g05, "L1C")->value, gps.cp_cycles);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, g05, "D1C")->value, -1234.5);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, g05, "S1C")->value, 43.0);
   // The first phase of a signal starts an ambiguity: LLI bit 0; half cycle resolved: no bit 1.
-  EXPECT_EQ(Value(obs, 0, g05, "L1C")->lli, 1);
+  EXPECT_EQ(ObsValueAt(obs, 0, g05, "L1C")->lli, 1);
   // Without halfCyc the phase may be off by half a cycle: LLI bit 1 (RINEX 3.04 5.3).
-  EXPECT_EQ(Value(obs, 0, r03, "L1C")->lli, 1 | 2);
-  EXPECT_DOUBLE_EQ(Value(obs, 0, r03, "C1C")->value, glo.pr_m);
-  const ObsValue* no_pr = Value(obs, 0, g07, "C1C");
+  EXPECT_EQ(ObsValueAt(obs, 0, r03, "L1C")->lli, 1 | 2);
+  EXPECT_DOUBLE_EQ(ObsValueAt(obs, 0, r03, "C1C")->value, glo.pr_m);
+  const ObsValue* no_pr = ObsValueAt(obs, 0, g07, "C1C");
   EXPECT_TRUE(no_pr == nullptr || !no_pr->present);
-  ASSERT_TRUE(Value(obs, 0, g07, "L1C")->present);
-  EXPECT_TRUE(Value(obs, 0, g07, "L1C")->present);
+  ASSERT_TRUE(ObsValueAt(obs, 0, g07, "L1C")->present);
+  EXPECT_TRUE(ObsValueAt(obs, 0, g07, "L1C")->present);
   // GLONASS frequency number from freqId - 7, into the header's GLONASS SLOT / FRQ #.
   bool found_slot = false;
   for (const auto& [sat, k] : obs.header.glonass_slots) {
@@ -162,8 +150,8 @@ TEST(UbxRawx, LossOfLockFromTheLockTimeAndTheHalfCycleFlag) {
   const SatId g09{Constellation::kGps, 9};
   const int expected[] = {1, 0, 1, 0, 1};  // first; +1 s; +0.5 s in 1 s; +1 s; half-cycle change
   for (std::size_t i = 0; i < 5; ++i) {
-    ASSERT_TRUE(Value(r.value.obs, i, g09, "L1C")->present);
-    EXPECT_EQ(Value(r.value.obs, i, g09, "L1C")->lli, expected[i]) << "epoch " << i;
+    ASSERT_TRUE(ObsValueAt(r.value.obs, i, g09, "L1C")->present);
+    EXPECT_EQ(ObsValueAt(r.value.obs, i, g09, "L1C")->lli, expected[i]) << "epoch " << i;
   }
 }
 

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
 #include "canyon/gnss/constants.h"
@@ -210,6 +211,17 @@ struct InvariantReport {
     return s;
   }
 };
+
+// Every invariant held: no failure counted.
+inline void ExpectNoInvariantFailures(const InvariantReport& r) {
+  EXPECT_EQ(r.delay_mismatches, 0u);
+  EXPECT_EQ(r.law_violations, 0u);
+  EXPECT_EQ(r.buried_diffractions, 0u);
+  EXPECT_EQ(r.buried_reflections, 0u);
+  EXPECT_EQ(r.legs_through_buildings, 0u);
+  EXPECT_EQ(r.amplitudes_above_direct, 0u);
+  EXPECT_EQ(r.duplicates, 0u);
+}
 
 inline std::string Describe(const char* what,
                             const Vector3d& p,

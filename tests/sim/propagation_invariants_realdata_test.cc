@@ -119,13 +119,7 @@ void CheckModel(const RealModel& model, int grid) {
       before.duplicates);
   EXPECT_GT(r.queries, 200u);
   EXPECT_GT(r.diffractions, 100u);
-  EXPECT_EQ(r.delay_mismatches, 0u);
-  EXPECT_EQ(r.law_violations, 0u);
-  EXPECT_EQ(r.buried_diffractions, 0u);
-  EXPECT_EQ(r.buried_reflections, 0u);
-  EXPECT_EQ(r.legs_through_buildings, 0u);
-  EXPECT_EQ(r.amplitudes_above_direct, 0u);
-  EXPECT_EQ(r.duplicates, 0u);
+  canyon::testing::ExpectNoInvariantFailures(r);
 }
 
 TEST(PropagationInvariantsRealData, HongKongTst) {

@@ -89,16 +89,6 @@ InvariantReport RunPreset(
   return r;
 }
 
-void ExpectNoFailures(const InvariantReport& r) {
-  EXPECT_EQ(r.delay_mismatches, 0u);
-  EXPECT_EQ(r.law_violations, 0u);
-  EXPECT_EQ(r.buried_diffractions, 0u);
-  EXPECT_EQ(r.buried_reflections, 0u);
-  EXPECT_EQ(r.legs_through_buildings, 0u);
-  EXPECT_EQ(r.amplitudes_above_direct, 0u);
-  EXPECT_EQ(r.duplicates, 0u);
-}
-
 void AddBox(citymodels::CityMesh& mesh, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   const std::int32_t b = mesh.AddBuilding("box" + std::to_string(mesh.NumBuildings()));
   using V = Eigen::Vector3d;
@@ -167,30 +157,30 @@ TEST(PropagationInvariants, TheCheckersAgainstClosedForms) {
 TEST(PropagationInvariants, HongKongPreset) {
   const InvariantReport r = RunPreset(citymodels::CityPreset::kHongKong, 1, 300.0, 120.0, 9);
   EXPECT_GT(r.diffractions, 100u);
-  ExpectNoFailures(r);
+  testing::ExpectNoInvariantFailures(r);
 }
 
 TEST(PropagationInvariants, ManhattanPreset) {
   const InvariantReport r = RunPreset(citymodels::CityPreset::kManhattan, 1, 400.0, 150.0, 9);
   EXPECT_GT(r.diffractions, 100u);
-  ExpectNoFailures(r);
+  testing::ExpectNoInvariantFailures(r);
 }
 
 TEST(PropagationInvariants, OpenPreset) {
   const InvariantReport r = RunPreset(citymodels::CityPreset::kOpen, 1, 600.0, 250.0, 6);
-  ExpectNoFailures(r);
+  testing::ExpectNoInvariantFailures(r);
 }
 
 TEST(PropagationInvariants, Lod1StressSeedOne) {
   const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 1, 200.0, 95.0, 12);
   EXPECT_GT(r.diffractions, 100u);
-  ExpectNoFailures(r);
+  testing::ExpectNoInvariantFailures(r);
 }
 
 TEST(PropagationInvariants, Lod1StressSeedTwo) {
   const InvariantReport r = RunPreset(citymodels::CityPreset::kLod1Stress, 2, 200.0, 95.0, 12);
   EXPECT_GT(r.diffractions, 100u);
-  ExpectNoFailures(r);
+  testing::ExpectNoInvariantFailures(r);
 }
 
 // The simulator on the stress city with the mesh-only and the scene's edges: the false edges
