@@ -265,6 +265,7 @@ gnss::Parsed<PreparedScenario> PrepareScenario(const Scenario& scenario,
   o.elevation_mask_rad = scenario.models.elevation_mask_rad;
   o.propagation.materials.facade_roughness_m = scenario.models.facade_roughness_m;
   o.propagation.diffraction.materials.facade_roughness_m = scenario.models.facade_roughness_m;
+  o.clutter = scenario.models.clutter;
   o.seed = scenario.seed;
   o.threads = options.threads;
   if (const std::string invalid = o.Validate(); !invalid.empty()) {

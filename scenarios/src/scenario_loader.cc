@@ -237,6 +237,97 @@ void ReadCity(Checker& c, const YAML::Node& node, const std::string& base_dir, C
   if (!city.origin) c.Error(node, "city.origin", "missing (a generated city needs its origin)");
 }
 
+// models.clutter: a built-in model's name, or a mapping of `model` (the built-in model to
+// start from, default none), `shadowed_probability` (a list of [elevation_deg, probability]
+// pairs, elevations increasing), `loss_mean_db`, `loss_sd_db`, `clear_sd_db`, `cell_m` and
+// `time_block_s`.
+void ReadClutter(Checker& c, const YAML::Node& node, sim::ClutterModel& clutter) {
+  const std::string path = "models.clutter";
+  const auto by_name = [&](const YAML::Node& name_node, const std::string& field) {
+    const auto model = sim::ClutterModelByName(name_node.Scalar());
+    if (!model) {
+      std::string names;
+      for (const std::string& n : sim::ClutterModelNames()) names += (names.empty() ? "" : ", ") + n;
+      c.Error(name_node, field, "unknown clutter model '" + name_node.Scalar() + "' (expected one of: " +
+                                    names + ", or a mapping)");
+      return false;
+    }
+    clutter = *model;
+    return true;
+  };
+  if (node.IsScalar()) {
+    by_name(node, path);
+    return;
+  }
+  if (!c.IsMap(node, path)) return;
+  c.OnlyKeys(node, path,
+             {"model", "shadowed_probability", "loss_mean_db", "loss_sd_db", "clear_sd_db", "cell_m",
+              "time_block_s"});
+  if (const YAML::Node name = node["model"]) {
+    if (!name.IsScalar()) {
+      c.Error(name, path + ".model", "expected a text value");
+    } else if (!by_name(name, path + ".model")) {
+      return;
+    }
+  }
+  if (const YAML::Node table = node["shadowed_probability"]) {
+    const std::string field = path + ".shadowed_probability";
+    if (!table.IsSequence() || table.size() == 0) {
+      c.Error(table, field, "expected a list of [elevation_deg, probability] pairs");
+    } else {
+      struct {
+        std::vector<double> elevation_rad, probability;
+      } parsed;
+      bool ok = true;
+      for (std::size_t i = 0; i < table.size() && ok; ++i) {
+        const YAML::Node pair = table[i];
+        const std::string item = field + "[" + std::to_string(i) + "]";
+        const bool is_pair = pair.IsSequence() && pair.size() == 2 && pair[0].IsScalar() &&
+                             pair[1].IsScalar();
+        const std::optional<double> el_value = is_pair ? StrictDouble(pair[0].Scalar()) : std::nullopt;
+        const std::optional<double> p_value = is_pair ? StrictDouble(pair[1].Scalar()) : std::nullopt;
+        if (!el_value.has_value() || !p_value.has_value()) {
+          c.Error(pair, item, "expected [elevation_deg, probability]");
+          ok = false;
+          continue;
+        }
+        const double* el = &*el_value;
+        const double* p = &*p_value;
+        if (!(*el >= 0.0 && *el <= 90.0) ||
+                   (!parsed.elevation_rad.empty() &&
+                    !(*el * gnss::kDegToRad > parsed.elevation_rad.back()))) {
+          char buf[120];
+          std::snprintf(buf, sizeof buf, "elevations must increase within [0, 90], got %g", *el);
+          c.Error(pair, item, buf);
+          ok = false;
+        } else if (!(*p >= 0.0 && *p <= 1.0)) {
+          char buf[120];
+          std::snprintf(buf, sizeof buf, "probability must be in [0, 1], got %g", *p);
+          c.Error(pair, item, buf);
+          ok = false;
+        } else {
+          parsed.elevation_rad.push_back(*el * gnss::kDegToRad);
+          parsed.probability.push_back(*p);
+        }
+      }
+      if (ok) {
+        clutter.elevation_from_rad = parsed.elevation_rad;
+        clutter.shadowed_probability = parsed.probability;
+      }
+    }
+  }
+  if (const auto v = c.Ranged(node, "loss_mean_db", path, false, 0.0, 60.0)) clutter.loss_mean_db = *v;
+  if (const auto v = c.Ranged(node, "loss_sd_db", path, false, 0.0, 30.0)) clutter.loss_sd_db = *v;
+  if (const auto v = c.Ranged(node, "clear_sd_db", path, false, 0.0, 30.0)) clutter.clear_sd_db = *v;
+  if (const auto v = c.Ranged(node, "cell_m", path, false, 0.0, 1.0e4, true)) clutter.cell_m = *v;
+  if (const auto v = c.Ranged(node, "time_block_s", path, false, 0.0, 86400.0, true)) {
+    clutter.time_block_s = *v;
+  }
+  if (!node["model"] && !node["shadowed_probability"]) {
+    c.Error(node, path, "needs `model` or `shadowed_probability`");
+  }
+}
+
 void ReadTime(Checker& c, const YAML::Node& node, TimeSpec& time) {
   if (!node) {
     c.Error(YAML::Node(), "time", "missing");
@@ -572,7 +663,8 @@ gnss::Parsed<Scenario> ParseScenario(std::string_view text,
                 "atmosphere_residuals",
                 "noise",
                 "elevation_mask_deg",
-                "facade_roughness_m"});
+                "facade_roughness_m",
+                "clutter"});
     s.models.reflections = c.Bool(m, "reflections", "models").value_or(true);
     s.models.double_reflections = c.Bool(m, "double_reflections", "models").value_or(false);
     if (s.models.double_reflections && !s.models.reflections) {
@@ -591,6 +683,7 @@ gnss::Parsed<Scenario> ParseScenario(std::string_view text,
     s.models.noise = c.Bool(m, "noise", "models").value_or(true);
     s.models.facade_roughness_m =
         c.Ranged(m, "facade_roughness_m", "models", false, 0.0, 1.0).value_or(0.0);
+    if (const YAML::Node clutter = m["clutter"]) ReadClutter(c, clutter, s.models.clutter);
   }
   if (const auto seed = c.Ranged(root, "seed", "", false, 0.0, 9.0e15)) {
     s.seed = static_cast<std::uint64_t>(*seed);

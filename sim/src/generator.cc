@@ -72,6 +72,7 @@ std::string SimulationOptions::Validate() const {
                                  diffraction.Validate(),
                                  propagation.Validate(),
                                  atmosphere.Validate(),
+                                 clutter.Validate(),
                                  ephemeris.Validate()}) {
     if (!sub.empty()) return sub;
   }
@@ -383,7 +384,9 @@ bool SimulateGeometry(const Context& ctx,
   out.range_rate_mps = los_ecef.dot(e->sat_vel_ecef) - arrival_ecef.dot(state.vel_ecef);
   if (!rays.empty() && std::isfinite(out.combined.cn0_gain_db)) {
     out.cn0_dbhz = rx.model.OpenSkyCn0_dbhz(info.sat.constellation, azel.elevation_rad) +
-                   out.combined.cn0_gain_db;
+                   out.combined.cn0_gain_db -
+                   ctx.options.clutter.Loss_db(ctx.options.seed, info.sat, rx_geo, elapsed_s,
+                                               azel.elevation_rad);
   }
   return true;
 }

@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "canyon/sim/clutter.h"
+
 #include "canyon/gnss/constants.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
@@ -124,6 +126,52 @@ TEST(ScenarioLoader, FacadeRoughnessReachesThePropagation) {
   s = ParseScenario(text, "five.yaml", "");
   ASSERT_EQ(s.errors.size(), 1u);
   EXPECT_EQ(s.errors.front().ToString(), "five.yaml:14: models.facade_roughness_m: must be in [0, 1], got 2.5");
+}
+
+TEST(ScenarioLoader, ClutterByNameOrTable) {
+  const std::string models = "models: {reflections: true, diffraction: false}";
+  const auto with = [&](const std::string& clutter) {
+    std::string text = kGood;
+    text.replace(text.find(models), models.size(),
+                 "models: {reflections: true, diffraction: false, clutter: " + clutter + "}");
+    return ParseScenario(text, "five.yaml", "");
+  };
+  auto s = with("hk-urban");
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_EQ(s.value.models.clutter.shadowed_probability,
+            sim::ClutterModelByName("hk-urban")->shadowed_probability);
+  // A built-in model with an override.
+  s = with("{model: hk-urban, cell_m: 5}");
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_EQ(s.value.models.clutter.cell_m, 5.0);
+  EXPECT_EQ(s.value.models.clutter.loss_mean_db, sim::ClutterModelByName("hk-urban")->loss_mean_db);
+  // A table of its own.
+  s = with("{shadowed_probability: [[0, 0.6], [20, 0.2]], loss_mean_db: 10, loss_sd_db: 4, "
+           "clear_sd_db: 1.5}");
+  ASSERT_TRUE(s.ok()) << s.errors.front().ToString();
+  EXPECT_EQ(s.value.models.clutter.shadowed_probability, (std::vector<double>{0.6, 0.2}));
+  EXPECT_DOUBLE_EQ(s.value.models.clutter.elevation_from_rad[1], 20 * gnss::kDegToRad);
+  EXPECT_EQ(s.value.models.clutter.loss_sd_db, 4.0);
+  EXPECT_EQ(s.value.models.clutter.clear_sd_db, 1.5);
+  // Located errors.
+  s = with("hk-rural");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(),
+            "five.yaml:14: models.clutter: unknown clutter model 'hk-rural' (expected one of: none, "
+            "hk-urban, or a mapping)");
+  s = with("{shadowed_probability: [[20, 0.6], [10, 0.2]]}");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(),
+            "five.yaml:14: models.clutter.shadowed_probability[1]: elevations must increase within "
+            "[0, 90], got 10");
+  s = with("{shadowed_probability: [[20, 1.6]]}");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(),
+            "five.yaml:14: models.clutter.shadowed_probability[0]: probability must be in [0, 1], got 1.6");
+  s = with("{loss_mean_db: 5}");
+  ASSERT_EQ(s.errors.size(), 1u);
+  EXPECT_EQ(s.errors.front().ToString(),
+            "five.yaml:14: models.clutter: needs `model` or `shadowed_probability`");
 }
 
 TEST(ScenarioLoader, GeneratedCityOpenAreas) {

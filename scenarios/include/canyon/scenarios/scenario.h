@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "canyon/sim/clutter.h"
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/sat_id.h"
@@ -104,6 +105,9 @@ struct ModelSwitches {
   double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;
   // sim::MaterialOptions::facade_roughness_m (0: smooth facades).
   double facade_roughness_m = 0.0;
+  // What the city model leaves out (sim/clutter.h; off by default): `models.clutter`, a
+  // built-in model's name or a mapping.
+  sim::ClutterModel clutter;
 };
 
 struct Scenario {

@@ -50,6 +50,7 @@
 #include "canyon/raytrace/reflection.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/sim/atmosphere_truth.h"
+#include "canyon/sim/clutter.h"
 #include "canyon/sim/motion.h"
 #include "canyon/sim/propagation.h"
 #include "canyon/sim/receiver_model.h"
@@ -108,6 +109,9 @@ struct SimulationOptions {
   raytrace::DiffractionOptions diffraction;
   PropagationOptions propagation;
   AtmosphereResidualOptions atmosphere;
+  // What the city model leaves out, as a stochastic shadowing of every receiver's signals
+  // (clutter.h; off by default).
+  ClutterModel clutter;
   // A receiver tracks a satellite whatever its broadcast health (the flag tells users not to
   // position with it, which SPP and RTKLIB honour), so health is not required here.
   gnss::EphemerisSelectionOptions ephemeris = [] {

@@ -29,6 +29,7 @@ enum class StreamPurpose : std::uint32_t {
   kAcquisition = 10,      // re-acquisition delays after a loss of lock
   kMultipathPhase = 11,   // carrier phases of reflected rays relative to the direct one
   kFading = 12,           // slow C/N0 fading of a signal
+  kClutter = 13,          // shadowing by what the city model leaves out (clutter.h), per cell
 };
 
 // 64-bit SplitMix64 finaliser: a bijection with full avalanche.
