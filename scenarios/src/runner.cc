@@ -221,6 +221,7 @@ sim::ReceiverModel ReceiverModelOf(const ReceiverSpec& spec) {
     m.correlator.combination = *sim::RayCombinationFromString(spec.ray_combination);
   }
   if (!spec.dll_peak.empty()) m.correlator.follow_acquired_peak = spec.dll_peak == "acquired";
+  if (!spec.antenna_mount.empty()) m.antenna.vehicle.enabled = spec.antenna_mount == "vehicle-roof";
   return m;
 }
 

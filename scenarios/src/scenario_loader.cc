@@ -480,6 +480,7 @@ void ReadReceivers(Checker& c,
                 "acquisition_threshold_dbhz",
                 "ray_combination",
                 "dll_peak",
+                "antenna_mount",
                 "exclude_satellites"});
     ReceiverSpec rx;
     rx.line = Checker::LineOf(r);
@@ -573,6 +574,14 @@ void ReadReceivers(Checker& c,
       } else {
         c.Error(r["dll_peak"], path + ".dll_peak",
                 "expected acquired or first-ray, got '" + *peak + "'");
+      }
+    }
+    if (const auto mount = c.String(r, "antenna_mount", path, false)) {
+      if (*mount == "ground-plane" || *mount == "vehicle-roof") {
+        rx.antenna_mount = *mount;
+      } else {
+        c.Error(r["antenna_mount"], path + ".antenna_mount",
+                "expected ground-plane or vehicle-roof, got '" + *mount + "'");
       }
     }
     if (const YAML::Node ex = r["exclude_satellites"]) {

@@ -272,22 +272,26 @@ void TraceRays(const Context& ctx,
     out.diffractions = raytrace::FindDiffractions(*city.scene, *city.edges, rx_enu, azel,
                                                   ctx.options.diffraction);
   }
-  const auto add = [&](const Ray& ray, const raytrace::ReflectionPath* r,
+  // Each ray with the antenna mount's factor at its arrival elevation (AntennaModel::vehicle).
+  const auto add = [&](Ray ray, double arrival_elevation_rad, const raytrace::ReflectionPath* r,
                        const raytrace::DiffractionPath* d) {
+    if (rx.model.antenna.vehicle.enabled) {  // else untouched, bit for bit
+      ray.amplitude *= rx.model.antenna.MountFactor(arrival_elevation_rad, info.signal.carrier_hz);
+    }
     out.rays.push_back(ray);
     out.reflection_of.push_back(r);
     out.diffraction_of.push_back(d);
   };
-  if (out.los) add(DirectRay(), nullptr, nullptr);
+  if (out.los) add(DirectRay(), azel.elevation_rad, nullptr, nullptr);
   for (const raytrace::ReflectionPath& p : out.reflections) {
     add(ReflectionRay(p, info.signal.carrier_hz, azel.elevation_rad, rx.model.antenna,
                       ctx.options.propagation),
-        &p, nullptr);
+        p.arrival_azel.elevation_rad, &p, nullptr);
   }
   for (const raytrace::DiffractionPath& p : out.diffractions) {
     add(DiffractionRay(p, info.signal.carrier_hz, azel.elevation_rad, rx.model.antenna,
                        ctx.options.propagation),
-        nullptr, &p);
+        p.arrival_azel.elevation_rad, nullptr, &p);
   }
 }
 
@@ -333,6 +337,10 @@ bool SimulateGeometry(const Context& ctx,
   std::vector<Ray> rays;
   if (ctx.city.scene == nullptr) {
     rays.push_back(DirectRay());
+    if (rx.model.antenna.vehicle.enabled) {
+      rays.back().amplitude *=
+          rx.model.antenna.MountFactor(azel.elevation_rad, info.signal.carrier_hz);
+    }
     out.signal_class = SignalClass::kLos;
     out.combined = CombineRays(rays, info.signal, rx.model.correlator);
   } else {

@@ -153,6 +153,23 @@ TEST(ScenarioLoader, ClutterByNameOrTable) {
   EXPECT_DOUBLE_EQ(s.value.models.clutter.elevation_from_rad[1], 20 * gnss::kDegToRad);
   EXPECT_EQ(s.value.models.clutter.loss_sd_db, 4.0);
   EXPECT_EQ(s.value.models.clutter.clear_sd_db, 1.5);
+  // The antenna mount of a receiver.
+  {
+    std::string text = kGood;
+    const std::string id = "model: ublox-m8t";
+    ASSERT_NE(text.find(id), std::string::npos);
+    text.replace(text.find(id), id.size(), id + ", antenna_mount: vehicle-roof");
+    auto r = ParseScenario(text, "five.yaml", "");
+    ASSERT_TRUE(r.ok()) << r.errors.front().ToString();
+    EXPECT_EQ(r.value.receivers.front().antenna_mount, "vehicle-roof");
+    EXPECT_TRUE(ReceiverModelOf(r.value.receivers.front()).antenna.vehicle.enabled);
+    text.replace(text.find("vehicle-roof"), 12, "dashboard");
+    r = ParseScenario(text, "five.yaml", "");
+    ASSERT_EQ(r.errors.size(), 1u);
+    EXPECT_NE(r.errors.front().ToString().find(
+                  "antenna_mount: expected ground-plane or vehicle-roof, got 'dashboard'"),
+              std::string::npos);
+  }
   // Located errors.
   s = with("hk-rural");
   ASSERT_EQ(s.errors.size(), 1u);

@@ -680,6 +680,48 @@ std::vector<std::string> Files(const OutputFiles& f) {
   return out;
 }
 
+// In open sky a signal is the direct ray alone, so its C/N0 before estimate noise is the
+// model's open-sky value times whatever the antenna mount and the clutter put on it: the
+// vehicle mount's factor |MountFactor(el)|^2 and the clutter's loss, exactly (sim/antenna.h,
+// sim/clutter.h).
+TEST(GeneratorTest, VehicleMountAndClutterScaleTheOpenSkyCn0Exactly) {
+  const auto systems = Systems({Constellation::kGps, Constellation::kGalileo});
+  const gnss::NavData nav = Nav(systems, 60.0);
+  SimulationOptions o = Options(60.0, 10.0, systems);
+  const ReceiverSetup plain = Receiver("CAR", "ublox-f9p", {0.0, 0.0, 1.5});
+  ReceiverSetup roof = plain;
+  roof.model.antenna.vehicle.enabled = true;
+  ASSERT_EQ(roof.model.Validate(), "");
+  const SimulationResult off = Simulate({plain}, nav, CityPropagation{}, o);
+  const SimulationResult on = Simulate({roof}, nav, CityPropagation{}, o);
+  SimulationOptions cluttered = o;
+  cluttered.clutter.elevation_from_rad = {0.0};
+  cluttered.clutter.shadowed_probability = {1.0};
+  cluttered.clutter.loss_mean_db = 6.0;  // every signal shadowed, 6 dB, no spread
+  ASSERT_EQ(cluttered.Validate(), "");
+  const SimulationResult shadowed = Simulate({plain}, nav, CityPropagation{}, cluttered);
+  const auto& a = off.receivers.at(0).labels;
+  const auto& b = on.receivers.at(0).labels;
+  const auto& c = shadowed.receivers.at(0).labels;
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  ASSERT_GT(a.size(), 50u);
+  double lowest_db = 0.0, highest_db = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].sat, b[i].sat);
+    const double carrier_hz = 1575.42e6;  // GPS L1 C/A and Galileo E1 C
+    const double expected_db =
+        20.0 * std::log10(std::abs(roof.model.antenna.MountFactor(a[i].azel.elevation_rad, carrier_hz)));
+    EXPECT_NEAR(b[i].cn0_true_dbhz - a[i].cn0_true_dbhz, expected_db, 1e-9) << i;
+    EXPECT_NEAR(c[i].cn0_true_dbhz - a[i].cn0_true_dbhz, -6.0, 1e-9) << i;
+    lowest_db = std::min(lowest_db, expected_db);
+    highest_db = std::max(highest_db, expected_db);
+  }
+  // The roof's ripple reaches both sides of 0 over the sky (g = 10^(-15/20): +1.4 / -1.7 dB).
+  EXPECT_GT(highest_db, 0.3);
+  EXPECT_LT(lowest_db, -0.3);
+}
+
 TEST(GeneratorTest, SameSeedSameBytesWhateverTheThreads) {
   CityMesh mesh = StreetBetweenSlabs(50.0, 30.0);
   AddBox(mesh, {-40.0, -9.0, 0.0}, {-30.0, -5.0, 4.0}, Material::kMetal);  // a kiosk

@@ -88,6 +88,9 @@ struct ReceiverSpec {
   // The peak the DLL follows: "acquired" (sim::CorrelatorOptions::follow_acquired_peak) or
   // "first-ray" (the model before issue 16); "": the model's.
   std::string dll_peak;
+  // The antenna's mount: "ground-plane" (its own, the model's) or "vehicle-roof"
+  // (sim::AntennaModel::vehicle, with its defaults); "": the model's.
+  std::string antenna_mount;
   // Satellites the receiver never tracks ("C01", ...); removed from a recording too.
   std::vector<gnss::SatId> exclude_satellites;
 
