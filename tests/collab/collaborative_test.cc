@@ -183,15 +183,24 @@ TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
       EXPECT_EQ(e.at(m).v.size(), s.epochs.size()) << id << " " << m;  // every epoch solved
     }
   }
-  // Good receivers are never corrected: CP-3DMA keeps their SDM position.
+  // Good receivers are never corrected: CP-3DMA keeps their own position, which the truth
+  // finds within metres (5.5 m mean, 11.8 m at most over these 120 s: shadow matching in the
+  // open sky has little to match, RX1's SDM is 7.6 m off where its WLS-FDE is 2.0 m).
+  Errors good;
   for (const auto& epoch : s.epochs) {
-    for (const ReceiverEpochResult& r : epoch) {
-      if (r.predicted_class == aiding::ErrorClass::kGood) {
-        EXPECT_EQ(r.cp_3dma.status, CollabStatus::kOwn) << r.id;
-        EXPECT_EQ(r.cp_3dma.pos_ecef, *r.sdm_pos_ecef) << r.id;
-      }
+    for (std::size_t i = 0; i < epoch.size(); ++i) {
+      const ReceiverEpochResult& r = epoch[i];
+      if (r.predicted_class != aiding::ErrorClass::kGood) continue;
+      EXPECT_EQ(r.cp_3dma.status, CollabStatus::kOwn) << r.id;
+      good.Add(r.cp_3dma.pos_ecef, f.truth_ecef[i]);
     }
   }
+  ASSERT_GT(good.v.size(), s.epochs.size());  // RX1 and RX2 at least
+  const double good_max_m = *std::max_element(good.v.begin(), good.v.end());
+  std::printf("CP-3DMA of the good receivers' %zu epochs: mean %.2f m, max %.2f m from the truth\n",
+              good.v.size(), good.Mean(), good_max_m);
+  EXPECT_LT(good.Mean(), 8.0);
+  EXPECT_LT(good_max_m, 15.0);
 }
 
 // The check of the helpers against each other (dd_shadow_matching.h), with the two open-sky
@@ -416,9 +425,12 @@ TEST(Collaborative, ABiasedHelperMovesNoStaticReceiverByMoreThanTwoMetres) {
 TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
   const FiveReceivers& f = Shared();
   CollaborativeSolver solver(*f.p.scene, f.map, Options(f));
+  CollaborativeSolver five(*f.p.scene, f.map, Options(f));  // the same epochs, all receivers
   int bad = 0;
+  Errors alone, helped;
   for (std::size_t k = 0; k < 30; ++k) {
     std::vector<ReceiverEpochInput> all = Inputs(f, k);
+    const std::vector<ReceiverEpochResult> with_helpers = five.SolveEpoch(all, f.p.nav);
     const std::vector<ReceiverEpochInput> two = {all[2], all[4]};  // RX3 (medium), RX5 (bad)
     const std::vector<ReceiverEpochResult> out = solver.SolveEpoch(two, f.p.nav);
     ASSERT_EQ(out.size(), 2u);
@@ -428,10 +440,23 @@ TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
     ++bad;
     EXPECT_EQ(rx5.cp_3dma.status, CollabStatus::kNoHelper);
     EXPECT_TRUE(rx5.cp_3dma.helpers.empty());
-    ASSERT_TRUE(rx5.sdm_pos_ecef.has_value());
-    EXPECT_EQ(rx5.cp_3dma.pos_ecef, *rx5.sdm_pos_ecef);
+    // Its own position is the one the run with all five receivers finds for RX5 before any
+    // correction (a receiver's layer one does not depend on the others).
+    ASSERT_EQ(with_helpers[4].id, "RX5");
+    ASSERT_TRUE(with_helpers[4].sdm_pos_ecef.has_value());
+    EXPECT_EQ(rx5.cp_3dma.pos_ecef, *with_helpers[4].sdm_pos_ecef) << "epoch " << k;
+    alone.Add(rx5.cp_3dma.pos_ecef, f.truth_ecef[4]);
+    if (with_helpers[4].cp_3dma.status == CollabStatus::kCorrected) {
+      helped.Add(with_helpers[4].cp_3dma.pos_ecef, f.truth_ecef[4]);
+    }
   }
   EXPECT_GT(bad, 15);
+  // Against the truth: left alone it stays as far off as its own fix; RX1 and RX2 bring it in.
+  std::printf("RX5 without a good helper: mean %.2f m over %zu epochs; corrected by RX1 and RX2: "
+              "%.2f m over %zu\n",
+              alone.Mean(), alone.v.size(), helped.Mean(), helped.v.size());
+  ASSERT_GT(helped.v.size(), 10u);
+  EXPECT_GT(alone.Mean(), 1.5 * helped.Mean());
 }
 
 // The snapshot layer one of a receiver does not depend on whether any receiver has a factor

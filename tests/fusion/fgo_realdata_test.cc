@@ -169,7 +169,12 @@ void ExpectBetterThanThePeers(const DriveFigures& f) {
   EXPECT_LT(f.batch.p95_m, f.wls.p95_m);
   EXPECT_LT(f.window.median_m, f.wls.median_m);
   EXPECT_LT(f.window.p95_m, f.wls.p95_m);
-  if (f.rtklib.n == 0) return;
+  // The peer's part is a skip when rnx2rtkp is absent, a failure when it ran and solved nothing.
+  if (!testing::Rnx2rtkpAvailable()) {
+    GTEST_SKIP() << "rnx2rtkp not installed (apt-get install rtklib): fgo against wls-fde only, "
+                    "not against RTKLIB";
+  }
+  ASSERT_GT(f.rtklib.n, 0u) << "rnx2rtkp solved no epoch";
   ASSERT_EQ(f.batch_on_rtklib.n, f.rtklib.n);
   ASSERT_EQ(f.window_on_rtklib.n, f.rtklib.n);
   EXPECT_LT(f.batch_on_rtklib.median_m, f.rtklib.median_m);

@@ -114,10 +114,12 @@ TEST(VelocityRealData, KowloonSpeedAgainstTheTruthAndRtklib) {
   EXPECT_LT(c.p95_m, 0.5);
   // RTKLIB 2.4.3's estvel weights every Doppler alike and excludes none: canyon's is at least
   // as good on the same epochs.
-  if (r.n > 0) {
-    EXPECT_LE(c.median_m, r.median_m * 1.1);
-    EXPECT_LE(c.p95_m, r.p95_m * 1.1);
+  if (!canyon::testing::Rnx2rtkpAvailable()) {
+    GTEST_SKIP() << "rnx2rtkp not installed (apt-get install rtklib): no RTKLIB comparison";
   }
+  ASSERT_GT(r.n, 0u) << "rnx2rtkp gave no velocity";
+  EXPECT_LE(c.median_m, r.median_m * 1.1);
+  EXPECT_LE(c.p95_m, r.p95_m * 1.1);
 }
 
 TEST(VelocityRealData, BerlinVelocityAgainstTheTruthAndRtklib) {
@@ -157,10 +159,12 @@ TEST(VelocityRealData, BerlinVelocityAgainstTheTruthAndRtklib) {
   // leave about a metre per second in the median.
   EXPECT_GE(c.n, 1300u);
   EXPECT_LT(c.median_m, 1.5);
-  if (r.n > 0) {
-    EXPECT_LE(cr.median_m, r.median_m * 1.1);
-    EXPECT_LE(cr.p95_m, r.p95_m * 1.1);
+  if (!canyon::testing::Rnx2rtkpAvailable()) {
+    GTEST_SKIP() << "rnx2rtkp not installed (apt-get install rtklib): no RTKLIB comparison";
   }
+  ASSERT_GT(r.n, 0u) << "rnx2rtkp gave no velocity";
+  EXPECT_LE(cr.median_m, r.median_m * 1.1);
+  EXPECT_LE(cr.p95_m, r.p95_m * 1.1);
 }
 
 }  // namespace

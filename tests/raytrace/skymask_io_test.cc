@@ -7,8 +7,6 @@
 
 #include <gtest/gtest.h>
 
-#include "test_paths.h"
-
 namespace canyon::raytrace {
 namespace {
 
@@ -117,19 +115,6 @@ TEST(SkymaskIoTest, AzimuthElevationCsvRoundTripAndErrors) {
   EXPECT_EQ(uneven.errors[0].ToString(),
             "uneven.csv:2: Azimuth_angle_deg: expected 180.000 (3 rows in equal steps from 0 to "
             "360), got 100.000");
-}
-
-TEST(SkymaskIoTest, ReadsTheTstCourseSkymask) {
-  const std::string relative = "hk-tst-model/skymask_TST_AAE6102_2413d9d.csv";
-  CANYON_REQUIRE_SHARED_DATA(relative);
-  const auto text = ReadTextFile(canyon::testing::SharedDataPath(relative));
-  ASSERT_TRUE(text.ok());
-  const auto parsed = ParseAzimuthElevationCsv(text.value, relative);
-  ASSERT_TRUE(parsed.ok()) << parsed.errors.front().ToString();
-  ASSERT_EQ(parsed.value.elevation_rad.size(), 361u);
-  EXPECT_NEAR(parsed.value.azimuth_step_rad, kDegToRad, 1e-15);
-  EXPECT_NEAR(parsed.value.elevation_rad[0] * kRadToDeg, 55.26, 1e-9);
-  EXPECT_EQ(parsed.value.elevation_rad.front(), parsed.value.elevation_rad.back());
 }
 
 TEST(SkymaskIoTest, MissingFileIsAnErrorAtLineZero) {

@@ -1,10 +1,9 @@
 // `canyon skymask` run as a user runs it: outputs against closed forms, grid against single
-// points, and exit codes with located messages on bad input.
-#include <algorithm>
+// points, and exit codes with located messages on bad input. The TST model of the shared data:
+// skymask_cli_realdata_test.cc.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -175,46 +174,6 @@ TEST_F(SkymaskCli, UnwritableOutputExits73) {
   EXPECT_EQ(r.exit_code, 73);
   EXPECT_NE(r.err.find("/nonexistent/dir/x.csv: cannot create the file"), std::string::npos)
       << r.err;
-}
-
-TEST_F(SkymaskCli, TstModelFromTheSharedData) {
-  const std::string model = "hk-tst-model/tst_enu.obj";
-  CANYON_REQUIRE_SHARED_DATA(model);
-  // The point of the AAE6102 course skymask (docs/validation.md), from the OBJ conversion of
-  // the TST KML, whose header names its origin.
-  const auto r = RunCommand(Canyon("skymask --model " + Quoted(testing::SharedDataPath(model)) +
-                                   " --lat 22.2998974 --lon 114.1777367 --height 4.89 --out " +
-                                   Path("tst.csv")));
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const auto rows = ReadCsv(dir_ / "tst.csv");
-  ASSERT_EQ(rows.size(), 1u);
-  // A dense canyon: blocked at most azimuths (a street opens to the south-east), never to the
-  // zenith.
-  int blocked = 0;
-  for (std::size_t k = 3; k < rows[0].size(); ++k) {
-    EXPECT_GE(rows[0][k], 0.0) << k - 3;
-    EXPECT_LT(rows[0][k], 85.0) << k - 3;
-    blocked += rows[0][k] > 5.0;
-  }
-  EXPECT_GT(blocked, 300);
-  // Against the course skymask of the same model (two-column CSV): the median absolute
-  // difference over the 361 azimuths (a few azimuths on building corners differ by tens of
-  // degrees, where a 1 deg sample falls on either side of an edge).
-  const std::string course = "hk-tst-model/skymask_TST_AAE6102_2413d9d.csv";
-  if (!testing::SharedDataPresent(course)) return;
-  std::istringstream in(ReadWholeFile(testing::SharedDataPath(course)));
-  std::string line;
-  std::getline(in, line);
-  std::vector<double> differences;
-  while (std::getline(in, line)) {
-    const double el = std::stod(line.substr(line.find(',') + 1));
-    differences.push_back(std::abs(el - rows[0][3 + differences.size()]));
-  }
-  ASSERT_EQ(differences.size(), 361u);
-  std::sort(differences.begin(), differences.end());
-  std::cout << "TST skymask vs the AAE6102 course skymask: median |difference| " << differences[180]
-            << " deg, max " << differences.back() << " deg\n";
-  EXPECT_LE(differences[180], 0.5);
 }
 
 }  // namespace

@@ -102,17 +102,21 @@ TEST_F(CanyonCliOnDemoFiles, SolveWritesPosNmeaAndCsv) {
   EXPECT_EQ(lines(testing::ReadWholeFile(nmea), '#'), 31);
   EXPECT_EQ(lines(testing::ReadWholeFile(csv), '#'), 32);  // with the header row
   EXPECT_EQ(testing::ReadWholeFile(nmea).substr(0, 7), "$GNGGA,");
-  // rnx2rtkp reads canyon's RINEX 3.04 output too, every constellation of it (single mode
-  // with the broadcast ionosphere and Saastamoinen; GPS, GLONASS, Galileo, BeiDou).
-  if (testing::Rnx2rtkpAvailable()) {
-    const auto conf = testing::WriteRtklibSingleConfig(dir_, 1 + 4 + 8 + 32, false);
-    const auto peer = testing::RunRnx2rtkp(
-        "-k " + Quoted(conf.string()), {(dir_ / "RX1.obs").string(), (dir_ / "demo.nav").string()},
-        dir_ / "peer.pos");
-    ASSERT_TRUE(peer);
-    EXPECT_EQ(peer->size(), 31u);
-    for (const auto& p : *peer) EXPECT_GE(p.num_sats, 20) << p.tow_s;
+}
+
+// rnx2rtkp reads canyon's RINEX 3.04 output too, every constellation of it (single mode with
+// the broadcast ionosphere and Saastamoinen; GPS, GLONASS, Galileo, BeiDou).
+TEST_F(CanyonCliOnDemoFiles, Rnx2rtkpSolvesTheDemoRinex) {
+  if (!testing::Rnx2rtkpAvailable()) {
+    GTEST_SKIP() << testing::kRnx2rtkp << " not installed (apt-get install rtklib)";
   }
+  const auto conf = testing::WriteRtklibSingleConfig(dir_, 1 + 4 + 8 + 32, false);
+  const auto peer = testing::RunRnx2rtkp(
+      "-k " + Quoted(conf.string()), {(dir_ / "RX1.obs").string(), (dir_ / "demo.nav").string()},
+      dir_ / "peer.pos");
+  ASSERT_TRUE(peer);
+  EXPECT_EQ(peer->size(), 31u);
+  for (const auto& p : *peer) EXPECT_GE(p.num_sats, 20) << p.tow_s;
 }
 
 // fgo through the command (forwarded to canyon-city), with RTKLIB's velocity columns: the
