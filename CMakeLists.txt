@@ -35,6 +35,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 
+add_subdirectory(parallel)
 add_subdirectory(gnss)
 add_subdirectory(citymodels)
 add_subdirectory(raytrace)

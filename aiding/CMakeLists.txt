@@ -11,4 +11,4 @@ target_link_libraries(canyon_aiding PUBLIC canyon::gnss canyon::citymodels canyo
 # and draws its heat map with OpenCV (as DESIGN.md lists for aiding).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(canyon_aiding SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(canyon_aiding PUBLIC canyon::sim PRIVATE ${OpenCV_LIBS})
+target_link_libraries(canyon_aiding PUBLIC canyon::sim PRIVATE ${OpenCV_LIBS} canyon::parallel)

@@ -22,7 +22,7 @@ target_compile_definitions(sim_bench PRIVATE
   CANYON_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios/files")
 
 # The error-map benchmark: the map over five-receivers.yaml's city, and raw Embree on its scene.
-target_link_libraries(errormap_bench PRIVATE canyon::aiding canyon::scenarios embree)
+target_link_libraries(errormap_bench PRIVATE canyon::aiding canyon::scenarios embree canyon::parallel)
 target_compile_definitions(errormap_bench PRIVATE
   CANYON_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios/files")
 

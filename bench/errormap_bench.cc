@@ -25,7 +25,6 @@
 #include <filesystem>
 #include <iostream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -35,6 +34,7 @@
 #include "canyon/aiding/errormap.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/orbit.h"
+#include "canyon/parallel/parallel_for.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
@@ -109,10 +109,8 @@ double RawOccluded(RTCScene scene,
     hits[static_cast<std::size_t>(t)] = h;
   };
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
-  work(0);
-  for (std::thread& t : pool) t.join();
+  parallel::ParallelFor(static_cast<std::size_t>(threads), threads,
+                        [&](std::size_t t) { work(static_cast<int>(t)); });
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *occluded = 0;

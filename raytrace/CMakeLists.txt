@@ -2,7 +2,6 @@
 # reflection and diffraction paths. OpenCV only for the polar skymask PNG.
 find_package(embree 3.13 REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-find_package(Threads REQUIRED)
 file(GLOB CANYON_RAYTRACE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cc)
 add_library(canyon_raytrace ${CANYON_RAYTRACE_SOURCES})
 add_library(canyon::raytrace ALIAS canyon_raytrace)
@@ -11,4 +10,4 @@ target_include_directories(canyon_raytrace PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_include_directories(canyon_raytrace SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(canyon_raytrace
   PUBLIC canyon::citymodels
-  PRIVATE embree ${OpenCV_LIBS} Threads::Threads)
+  PRIVATE embree ${OpenCV_LIBS} canyon::parallel)

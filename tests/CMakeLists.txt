@@ -37,6 +37,7 @@ function(canyon_add_tests module)
   endforeach()
 endfunction()
 
+canyon_add_tests(parallel canyon::parallel)
 canyon_add_tests(gnss canyon::gnss canyon::sim)
 canyon_add_tests(citymodels canyon::citymodels)
 canyon_add_tests(raytrace canyon::raytrace canyon::citymodels canyon::gnss)

@@ -1,8 +1,8 @@
 // The predicted positioning-error map (errormap.h).
 //
 // Work is split into batches of points_per_batch consecutive outdoor points of the tile (row
-// major); each batch is one sim::Simulate call on one thread, and the batches are shared by
-// the worker threads through an atomic counter. Each point writes only its own slot, and its
+// major); each batch is one sim::Simulate call on one thread, the batches shared by the worker
+// threads of parallel::ParallelFor. Each point writes only its own slot, and its
 // simulation depends only on its (row, col) (the receiver id keys every stream and hash of the
 // simulator), so neither the thread count nor the batching changes a bit of the map.
 #include "canyon/aiding/errormap.h"
@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include "canyon/gnss/constants.h"
+#include "canyon/parallel/parallel_for.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/raytrace/scene.h"
 
@@ -29,22 +30,6 @@ std::string ReceiverId(int row, int col) {
   char id[32];
   std::snprintf(id, sizeof id, "r%dc%d", row, col);
   return id;
-}
-
-// Runs f(0..n-1) on `threads` threads (the calling one among them), each index once; f gets
-// (index, true on the calling thread).
-template <typename F>
-void ParallelFor(std::size_t n, int threads, const F& f) {
-  const std::size_t workers =
-      std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n);
-  std::atomic<std::size_t> next{0};
-  const auto work = [&](bool caller) {
-    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i, caller);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work, false);
-  work(true);
-  for (std::thread& t : pool) t.join();
 }
 
 struct GridPoint {
@@ -423,9 +408,6 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
     spp.systems[c] = spp.systems[c] && options.systems[c];
   }
   const gnss::SppSolver solver(spp);
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
   // Every point of the tile, row major.
   const gnss::LocalEnuFrame frame(options.origin);
@@ -448,7 +430,9 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
   std::atomic<std::size_t> done{0};
   std::atomic<std::uint64_t> rays{0};
   std::atomic<std::size_t> receiver_epochs{0};
-  ParallelFor(num_batches, threads, [&](std::size_t b, bool caller) {
+  // Progress from the calling thread only (ErrorMapProgress); it runs batches too.
+  const std::thread::id caller = std::this_thread::get_id();
+  parallel::ParallelFor(num_batches, options.threads, [&](std::size_t b) {
     const std::uint64_t rays_before = raytrace::RaysTracedOnThisThread();
     const std::size_t first = b * batch, last = std::min(all.size(), first + batch);
     std::vector<sim::ReceiverSetup> setups;
@@ -509,7 +493,7 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
     }
     rays += raytrace::RaysTracedOnThisThread() - rays_before;
     const std::size_t now = done += last - first;
-    if (caller && progress) progress(now, all.size());
+    if (progress && std::this_thread::get_id() == caller) progress(now, all.size());
   });
   if (progress) progress(all.size(), all.size());
 
@@ -531,6 +515,7 @@ ErrorMapResult ComputeErrorMap(const ErrorMapOptions& options,
   }
   stats.receiver_epochs = receiver_epochs;
   stats.rays = rays;
+  stats.threads = parallel::ThreadCount(options.threads);
   stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

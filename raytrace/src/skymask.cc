@@ -6,11 +6,11 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <limits>
-#include <thread>
+
+#include "canyon/parallel/parallel_for.h"
 
 namespace canyon::raytrace {
 namespace {
@@ -457,29 +457,21 @@ std::vector<Skymask> ComputeSkymasks(const Scene& scene,
   std::vector<Skymask> masks(points_enu.size());
   if (points_enu.empty()) return masks;
   const AzimuthTable azimuths(options);
-  // Groups of kLanes neighbouring points, handed to the threads through an atomic counter.
+  // Groups of kLanes neighbouring points, one call of the parallel loop each: a group's lanes
+  // share one packet engine, and each point writes only its own mask.
   const std::size_t groups = (points_enu.size() + kLanes - 1) / kLanes;
-  std::atomic<std::size_t> next_group{0};
-  auto worker = [&] {
+  parallel::ParallelFor(groups, threads, [&](std::size_t g) {
     LaneEngine engine(static_cast<RTCScene>(scene.native_scene()), azimuths, options);
+    const std::size_t begin = g * kLanes;
+    const std::size_t end = std::min(points_enu.size(), begin + kLanes);
     std::vector<PointJob> jobs;
-    for (std::size_t g = next_group++; g < groups; g = next_group++) {
-      const std::size_t begin = g * kLanes;
-      const std::size_t end = std::min(points_enu.size(), begin + kLanes);
-      jobs.clear();
-      for (std::size_t i = begin; i < end; ++i) {
-        jobs.push_back(MakeJob(scene, points_enu[i], options, masks[i]));
-      }
-      engine.Run(MakeTasks(jobs, options));
-      for (std::size_t i = begin; i < end; ++i) Finalise(masks[i]);
+    jobs.reserve(end - begin);
+    for (std::size_t i = begin; i < end; ++i) {
+      jobs.push_back(MakeJob(scene, points_enu[i], options, masks[i]));
     }
-  };
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads), groups));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+    engine.Run(MakeTasks(jobs, options));
+    for (std::size_t i = begin; i < end; ++i) Finalise(masks[i]);
+  });
   return masks;
 }
 

@@ -9,18 +9,17 @@
 #include "canyon/sim/generator.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cassert>
 #include <cmath>
 #include <map>
 #include <random>
 #include <set>
-#include <thread>
 
 #include <Eigen/Geometry>
 
 #include "canyon/gnss/atmosphere.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/parallel/parallel_for.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/sim/clock_model.h"
 #include "canyon/sim/random.h"
@@ -431,24 +430,6 @@ void SimulateEpochGeometry(const Context& ctx,
   }
 }
 
-// Runs f(0..n-1) on `threads` threads (the calling one among them); each index once.
-template <typename F>
-void ParallelFor(std::size_t n, int threads, const F& f) {
-  const std::size_t workers = std::min<std::size_t>(static_cast<std::size_t>(std::max(threads, 1)), n);
-  if (workers <= 1) {
-    for (std::size_t i = 0; i < n; ++i) f(i);
-    return;
-  }
-  std::atomic<std::size_t> next{0};
-  const auto work = [&] {
-    for (std::size_t i = next.fetch_add(1); i < n; i = next.fetch_add(1)) f(i);
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t t = 1; t < workers; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-}
-
 // The tracking state of one signal and its random streams (pass 2).
 struct SignalState {
   SignalState(const TrackingLoopOptions& loops,
@@ -715,10 +696,6 @@ SimulationResult Simulate(const std::vector<ReceiverSetup>& receivers,
   for (std::size_t k = 0; k < num_epochs; ++k) {
     ctx.epoch_times.push_back(options.start.PlusNs(static_cast<std::int64_t>(k) * interval_ns));
   }
-  const int threads = options.threads > 0
-                          ? options.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-
   SimulationResult result;
   std::vector<std::vector<ReceiverClock>> clocks;
   std::vector<double> humidity;
@@ -744,13 +721,13 @@ SimulationResult Simulate(const std::vector<ReceiverSetup>& receivers,
   for (std::size_t first = 0; first < num_epochs; first += block) {
     const std::size_t count = std::min(block, num_epochs - first);
     // Pass 1: every (receiver, epoch) of the block, independently.
-    ParallelFor(count * receivers.size(), threads, [&](std::size_t item) {
+    parallel::ParallelFor(count * receivers.size(), options.threads, [&](std::size_t item) {
       const std::size_t r = item / count, k = item % count;
       SimulateEpochGeometry(ctx, receivers[r], first + k, clocks[r][first + k], humidity[r],
                             geometry[r * block + k]);
     });
     // Pass 2: each receiver's tracks, in time order.
-    ParallelFor(receivers.size(), threads, [&](std::size_t r) {
+    parallel::ParallelFor(receivers.size(), options.threads, [&](std::size_t r) {
       for (std::size_t k = 0; k < count; ++k) trackers[r].Track(geometry[r * block + k]);
     });
     result.receiver_epochs += count * receivers.size();

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <numeric>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -166,16 +167,46 @@ TEST(ErrorMap, FourTilesMergedEqualTheMapAtOnceByteForByte) {
               at_once.size());
 }
 
-TEST(ErrorMap, SameBytesOnOneAndTwoThreadsAndAnyBatch) {
+TEST(ErrorMap, SameBytesOnOneTwoAndFourThreadsAndAnyBatch) {
   const scenarios::PreparedScenario p = PrepareFiveReceivers(10.0);
   ErrorMapOptions o = FiveReceiversMapOptions(p, /*diffraction=*/false);
   o.grid = ErrorMapGrid{-40.0, -40.0, 40.0, 40.0, 5.0};
   o.threads = 1;
   o.points_per_batch = 1;
-  const std::string one = CsvOf(ComputeErrorMap(o, p.nav, p.city()).map);
-  o.threads = 2;
-  o.points_per_batch = 64;
-  EXPECT_EQ(CsvOf(ComputeErrorMap(o, p.nav, p.city()).map), one);
+  const ErrorMapResult first = ComputeErrorMap(o, p.nav, p.city());
+  const std::string one = CsvOf(first.map);
+  EXPECT_EQ(first.stats.threads, 1);
+  for (const auto& [threads, batch] : {std::pair{2, 64}, {4, 3}, {4, 1}, {2, 7}}) {
+    o.threads = threads;
+    o.points_per_batch = batch;
+    const ErrorMapResult r = ComputeErrorMap(o, p.nav, p.city());
+    EXPECT_TRUE(CsvOf(r.map) == one) << threads << " threads, batches of " << batch;
+    EXPECT_EQ(r.stats.rays, first.stats.rays) << threads << " threads, batches of " << batch;
+    EXPECT_EQ(r.stats.receiver_epochs, first.stats.receiver_epochs);
+  }
+}
+
+// An exception in the work (here the progress callback, on the calling thread, in the middle
+// of the batches) reaches the caller on any thread count; before the one parallel loop it
+// terminated the process.
+TEST(ErrorMap, AnExceptionInTheWorkReachesTheCaller) {
+  const scenarios::PreparedScenario p = PrepareFiveReceivers(10.0);
+  ErrorMapOptions o = FiveReceiversMapOptions(p, /*diffraction=*/false);
+  o.grid = ErrorMapGrid{-40.0, -40.0, 40.0, 40.0, 5.0};
+  o.points_per_batch = 2;
+  for (const int threads : {1, 2, 4}) {
+    o.threads = threads;
+    std::size_t calls = 0;
+    const auto progress = [&](std::size_t done, std::size_t total) {
+      if (++calls == 3 && done < total) throw std::runtime_error("stopped by the progress");
+    };
+    try {
+      ComputeErrorMap(o, p.nav, p.city(), progress);
+      ADD_FAILURE() << threads << " threads: no exception";
+    } catch (const std::runtime_error& e) {
+      EXPECT_STREQ(e.what(), "stopped by the progress") << threads << " threads";
+    }
+  }
 }
 
 TEST(ErrorMapTile, RowsPartitionTheGridInOrder) {

@@ -200,7 +200,7 @@ TEST(SkymaskTest, GridEqualsPointsOneByOneOnAnyThreadCount) {
       }
       ASSERT_EQ(single.rays_traced, one_thread[i].rays_traced);
     }
-    for (int threads : {2, 3, 0}) {
+    for (int threads : {2, 3, 4, 0}) {
       const std::vector<Skymask> many = ComputeSkymasks(*scene, points, options, threads);
       for (std::size_t i = 0; i < points.size(); ++i) {
         ASSERT_EQ(many[i].elevation_rad, one_thread[i].elevation_rad)

@@ -753,16 +753,18 @@ TEST(GeneratorTest, SameSeedSameBytesWhateverTheThreads) {
   };
   const OutputFiles one = run(1, 60, 3, "t1");
   const OutputFiles two = run(2, 60, 3, "t2");
+  const OutputFiles four = run(4, 60, 3, "t4");
   const OutputFiles small_blocks = run(2, 7, 3, "t2b7");
   const OutputFiles other_seed = run(2, 60, 4, "seed4");
   ASSERT_EQ(one.observation_paths.size(), receivers.size());
   const std::vector<std::string> a = Files(one), b = Files(two), c = Files(small_blocks),
-                                 d = Files(other_seed);
+                                 d = Files(other_seed), e = Files(four);
   for (std::size_t i = 0; i < a.size(); ++i) {
     const std::string bytes = canyon::testing::ReadWholeFile(a[i]);
     EXPECT_GT(bytes.size(), 1000u) << a[i];
     EXPECT_EQ(std::filesystem::path(a[i]).filename(), std::filesystem::path(b[i]).filename());
     EXPECT_TRUE(bytes == canyon::testing::ReadWholeFile(b[i])) << a[i] << " vs " << b[i];
+    EXPECT_TRUE(bytes == canyon::testing::ReadWholeFile(e[i])) << a[i] << " vs " << e[i];
     EXPECT_TRUE(bytes == canyon::testing::ReadWholeFile(c[i])) << a[i] << " vs " << c[i];
   }
   for (std::size_t i = 0; i < one.observation_paths.size(); ++i) {
@@ -772,7 +774,7 @@ TEST(GeneratorTest, SameSeedSameBytesWhateverTheThreads) {
   }
   EXPECT_FALSE(canyon::testing::ReadWholeFile(one.labels_path) ==
                canyon::testing::ReadWholeFile(other_seed.labels_path));
-  for (const auto* files : {&one, &two, &small_blocks, &other_seed}) {
+  for (const auto* files : {&one, &two, &four, &small_blocks, &other_seed}) {
     std::filesystem::remove_all(std::filesystem::path(files->truth_path).parent_path());
   }
 }

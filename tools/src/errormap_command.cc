@@ -15,7 +15,6 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "canyon/aiding/errormap.h"
@@ -638,9 +637,7 @@ int RunErrormap(const ErrormapArgs& a) {
                  map.tile.count,
                  epochs,
                  s.seconds,
-                 o.threads > 0
-                     ? o.threads
-                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
+                 s.threads,
                  static_cast<double>(s.points) / seconds,
                  static_cast<double>(s.rays) / seconds);
     std::fprintf(stderr,

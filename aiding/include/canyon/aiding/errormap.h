@@ -224,6 +224,7 @@ struct ErrorMapStats {
   std::size_t receiver_epochs = 0;        // simulated
   std::uint64_t rays = 0;                 // Embree rays traced (raytrace::RaysTracedOnThisThread)
   double seconds = 0.0;                   // wall time of ComputeErrorMap
+  int threads = 0;  // threads that worked: parallel::ThreadCount(ErrorMapOptions::threads)
 };
 
 struct ErrorMapResult {

@@ -70,7 +70,7 @@ Skymask ComputeSkymask(const Scene& scene,
                        const Eigen::Vector3d& point_enu,
                        const SkymaskOptions& options = {});
 
-// Skymasks of many points on `threads` threads (0 = std::thread::hardware_concurrency()).
+// Skymasks of many points on `threads` threads (0: the hardware's; parallel::ThreadCount).
 // result[i] belongs to points_enu[i]; the result does not depend on the thread count. Nearby
 // points are traced together, 16 to a packet (list grid points in scan order).
 std::vector<Skymask> ComputeSkymasks(const Scene& scene,
