@@ -13,6 +13,7 @@
 
 #include "canyon/gnss/atmosphere.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/linearisation.h"
 #include "canyon/gnss/statistics.h"
 
 namespace canyon::gnss {
@@ -270,6 +271,16 @@ class FitRunner {
       }
     }
     fit.status = DdStatus::kDiverged;
+    return fit;
+  }
+
+  // The layout of the active candidates and the rows at `rover_pos_ecef`, without iterating
+  // (LineariseDoubleDifferences); status kDiverged when the rows cannot be formed there.
+  Fit At(const Eigen::Vector3d& rover_pos_ecef) const {
+    Fit fit;
+    fit.layout = BuildLayout(options_.reference, cands_);
+    fit.rover_pos_ecef = rover_pos_ecef;
+    fit.status = BuildRows(fit) ? DdStatus::kConverged : DdStatus::kDiverged;
     return fit;
   }
 
@@ -549,6 +560,26 @@ class EpochSolve {
     sol_.iterations = fit.iterations;
     if (HasBaseline(sol_.status)) Finish(runner, fit);
     return sol_;
+  }
+
+  // Solve's model linearised at rover_pos_ecef (LineariseDoubleDifferences).
+  DdLinearisation Linearise(const Eigen::Vector3d& rover_pos_ecef) {
+    DdLinearisation out;
+    if (std::string e = CheckInput(); !e.empty()) {
+      out.error = std::move(e);
+      return out;
+    }
+    base_site_ = Site::At(base_.rx_pos_ecef);
+    SelectCandidates();
+    const FitRunner runner(options_, modeller_, rover_.rx_time, cands_);
+    const Fit fit = runner.At(rover_pos_ecef);
+    if (fit.status != DdStatus::kConverged) return out;
+    for (int k = 0; k < fit.layout.NumDds(); ++k) {
+      out.dds.emplace_back(cands_[fit.layout.dd_sat[k]].sat, cands_[fit.layout.dd_ref[k]].sat);
+    }
+    out.h = fit.h;
+    out.residual_m = fit.v;
+    return out;
   }
 
  private:
@@ -836,6 +867,15 @@ DdSolution DoubleDifferenceSolver::Solve(const DdReceiverEpoch& rover,
                                          const NavData& nav) const {
   const std::function<double(int)> threshold = [this](int dof) { return Chi2Threshold(dof); };
   return EpochSolve(options_, nav, rover, base, threshold).Run();
+}
+
+DdLinearisation LineariseDoubleDifferences(const DoubleDifferenceSolver& solver,
+                                           const DdReceiverEpoch& rover,
+                                           const DdReceiverEpoch& base,
+                                           const NavData& nav,
+                                           const Eigen::Vector3d& rover_pos_ecef) {
+  const std::function<double(int)> no_test = [](int) { return 0.0; };
+  return EpochSolve(solver.options(), nav, rover, base, no_test).Linearise(rover_pos_ecef);
 }
 
 std::vector<DdSolution> SolveDoubleDifferenceObservations(const DoubleDifferenceSolver& solver,

@@ -10,6 +10,7 @@
 
 #include "canyon/gnss/atmosphere.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/linearisation.h"
 #include "canyon/gnss/statistics.h"
 
 namespace canyon::gnss {
@@ -577,6 +578,32 @@ std::vector<SatelliteResult> SppSolver::ModelAt(const GpsTime& rx_time,
   pass.clock_m = rx_clock_bias_m;
   runner.BuildRows(pass);
   return results;
+}
+
+SppLinearisation LineariseSpp(const SppSolver& solver,
+                              const GpsTime& rx_time,
+                              std::span<const CodeMeasurement> measurements,
+                              const NavData& nav,
+                              const Eigen::Vector3d& rx_pos_ecef,
+                              const std::array<double, kNumConstellations>& rx_clock_bias_m) {
+  std::vector<SatelliteResult> results;
+  std::vector<Candidate> cands =
+      BuildCandidates(solver.options(), rx_time, measurements, nav, results);
+  PassRunner runner(solver.options(), nav, rx_time, cands, results);
+  Pass pass;
+  pass.pos_ecef = rx_pos_ecef;
+  pass.clock_m = rx_clock_bias_m;
+  runner.BuildRows(pass);
+  runner.BuildDesign(pass);
+  SppLinearisation out;
+  out.clock_column = pass.layout.column;
+  out.h = pass.h;
+  out.residual_m.resize(static_cast<Eigen::Index>(pass.rows.size()));
+  for (std::size_t k = 0; k < pass.rows.size(); ++k) {
+    out.measurement.push_back(cands[pass.rows[k].candidate].result_index);
+    out.residual_m[static_cast<Eigen::Index>(k)] = pass.rows[k].residual_m;
+  }
+  return out;
 }
 
 SppSolution SppSolver::Solve(const GpsTime& rx_time,

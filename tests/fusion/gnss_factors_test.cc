@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "canyon/gnss/constants.h"
@@ -129,6 +130,26 @@ TEST(GnssFactors, ClockFactorIntegratesTheDrift) {
   EXPECT_NEAR(r[0], 2.0 / std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(r[1], 2.0 / std::sqrt(0.2), 1e-12);
   EXPECT_LT(WorstJacobianError(f, {{0.0}, {4.0}, {50.0}, {52.0}}, 1e-4), 1e-8);
+}
+
+// The whitened horizontal offset of the position from the measured one in the ENU frame at the
+// measurement: sqrt-information L^T with L L^T = cov_en^-1, so |r|^2 is the Mahalanobis
+// distance d^T cov_en^-1 d of the east/north offset d; the vertical is free.
+TEST(GnssFactors, HorizontalPositionFactorResidualAndJacobian) {
+  const gnss::LocalEnuFrame frame(kOrigin);
+  const Eigen::Vector3d measured_ecef = frame.EcefFromEnu(Eigen::Vector3d(30.0, -12.0, 2.0));
+  Eigen::Matrix2d cov_en;
+  cov_en << 4.0, 1.0, 1.0, 9.0;
+  const HorizontalPositionFactor f(frame.origin_ecef(), measured_ecef, cov_en);
+  // 3 m east, 2 m north and 50 m up of the measurement (in its own ENU frame).
+  const gnss::LocalEnuFrame at(gnss::GeodeticFromEcef(measured_ecef));
+  const Eigen::Vector3d d(3.0, -2.0, 50.0);
+  const Eigen::Vector3d x = at.EcefFromEnu(d) - frame.origin_ecef();
+  double r[2];
+  const double* p[1] = {x.data()};
+  ASSERT_TRUE(f.Evaluate(p, r, nullptr));
+  EXPECT_NEAR(r[0] * r[0] + r[1] * r[1], d.head<2>().dot(cov_en.inverse() * d.head<2>()), 1e-9);
+  EXPECT_LT(WorstJacobianError(f, {{x.x(), x.y(), x.z()}}, 1e-2), 1e-9);
 }
 
 TEST(GnssFactors, VectorPriorJacobian) {
