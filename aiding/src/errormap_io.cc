@@ -8,6 +8,7 @@
 
 #include "canyon/aiding/errormap_io.h"
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/csv.h"
 
 namespace canyon::aiding {
 namespace {
@@ -16,18 +17,6 @@ constexpr std::string_view kHeader =
     "row,col,x_east_m,y_north_m,lat_deg,lon_deg,height_m,error_m,class,satellites,nlos,fixes,"
     "epochs";
 constexpr int kNumColumns = 13;
-
-std::vector<std::string_view> Split(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(line.substr(start, comma - start));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
-}
 
 // The whole token as a finite number; nullopt otherwise.
 std::optional<double> ParseNumber(std::string_view s) {
@@ -144,7 +133,7 @@ gnss::Parsed<ErrorMap> ReadErrorMapCsv(std::string_view text,
       continue;
     }
     if (line.empty()) continue;
-    const std::vector<std::string_view> f = Split(line);
+    const std::vector<std::string_view> f = gnss::SplitCsvFields(line);
     if (f.size() != kNumColumns) {
       sink.Add(
           line_number,

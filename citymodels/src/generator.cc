@@ -10,6 +10,7 @@
 #include <random>
 #include <tuple>
 
+#include "canyon/gnss/constants.h"
 #include "text_util.h"
 
 namespace canyon::citymodels {
@@ -209,7 +210,7 @@ std::string GeneratorOptions::Validate() const {
 }
 
 GeneratorOptions GeneratorPreset(CityPreset preset) {
-  constexpr double kDeg = std::numbers::pi / 180.0;
+  constexpr double kDeg = gnss::kDegToRad;
   GeneratorOptions o;
   // Tsim Sha Tsui, the origin of the PolyU TST model (tst_enu.obj).
   o.origin = gnss::Geodetic{22.2998 * kDeg, 114.1782 * kDeg, 0.0};

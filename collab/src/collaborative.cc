@@ -13,6 +13,7 @@
 #include <Eigen/LU>
 
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/statistics.h"
 
 namespace canyon::collab {
 namespace {
@@ -126,9 +127,7 @@ void DropDisagreeing(std::vector<HelperContribution>& helpers,
   for (int k = 0; k < 3; ++k) {
     std::vector<double> v;
     for (const std::size_t i : usable) v.push_back(helpers[i].candidate_pos_ecef[k]);
-    std::sort(v.begin(), v.end());
-    const std::size_t n = v.size();
-    centre[k] = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+    centre[k] = gnss::Median(std::move(v));
   }
   for (const std::size_t i : usable) {
     const double d_m = HorizontalDistance_m(helpers[i].candidate_pos_ecef, centre);

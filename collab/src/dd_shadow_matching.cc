@@ -11,17 +11,10 @@
 
 #include "canyon/aiding/shadow_matching.h"
 #include "canyon/gnss/orbit.h"
+#include "canyon/gnss/statistics.h"
 
 namespace canyon::collab {
 namespace {
-
-double Median(std::vector<double>& v) {
-  const std::size_t n = v.size();
-  std::nth_element(v.begin(), v.begin() + n / 2, v.end());
-  const double hi = v[n / 2];
-  if (n % 2) return hi;
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + n / 2));
-}
 
 // The clock group of a satellite: one for all (common clock), else its constellation.
 gnss::Constellation ClockGroup(const gnss::SatId& sat, const DdMatchOptions& options) {
@@ -61,7 +54,7 @@ std::map<gnss::Constellation, double> ClockDifference(const HelperTerms& i, cons
   }
   std::map<gnss::Constellation, double> out;
   for (auto& [g, v] : by_group) {
-    if (v.size() >= min_common) out[g] = Median(v);
+    if (v.size() >= min_common) out[g] = gnss::Median(std::move(v));
   }
   return out;
 }
@@ -234,7 +227,7 @@ DdMatchResult DdShadowMatch(std::span<const aiding::Candidate> candidates,
     }
     clock.clear();
     for (auto& [g, v] : by_group) {
-      if (!v.empty()) clock[g] = Median(v);
+      if (!v.empty()) clock[g] = gnss::Median(v);
     }
     double total = 0.0;
     for (std::size_t j = 0; j < t.size(); ++j) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/csv.h"
 #include "canyon/gnss/frames.h"
 #include "obs_builder.h"
 
@@ -121,22 +122,6 @@ std::optional<std::pair<char, char>> AndroidSignal(Constellation c, double freq_
   return std::make_pair(band, attribute);
 }
 
-// A CSV row split at commas (GnssLogger quotes nothing).
-std::vector<std::string_view> SplitRow(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    if (comma == std::string_view::npos) {
-      out.push_back(line.substr(start));
-      break;
-    }
-    out.push_back(line.substr(start, comma - start));
-    start = comma + 1;
-  }
-  return out;
-}
-
 template <typename T>
 bool ParseNumber(std::string_view token, T& value) {
   while (!token.empty() && (token.back() == ' ' || token.back() == '\r')) token.remove_suffix(1);
@@ -199,7 +184,7 @@ class AndroidDecoder {
     while (!line.empty() && (line.back() == ' ' || line.back() == '\t')) line.remove_suffix(1);
     if (line.empty()) return;
     if (line.starts_with("#")) return Header(line);
-    const std::vector<std::string_view> f = SplitRow(line);
+    const std::vector<std::string_view> f = SplitCsvFields(line);
     const std::string_view type = f[0];
     const auto columns = columns_.find(type);
     if (columns == columns_.end()) {
@@ -251,7 +236,7 @@ class AndroidDecoder {
       model_ = value_of("Model:");
       return;
     }
-    const std::vector<std::string_view> f = SplitRow(body);
+    const std::vector<std::string_view> f = SplitCsvFields(body);
     if (f.size() < 2 || f[0].empty() || f[0].find(' ') != std::string_view::npos) return;
     Columns c;
     for (std::size_t i = 0; i < f.size(); ++i) {
@@ -437,8 +422,7 @@ class AndroidDecoder {
       Warn("fix range", line, "Fix", "UnixTimeMillis outside 1980-2150: row skipped");
       return Reject("Fix row with a time out of range");
     }
-    const GpsTime utc_on_gps_count = GpsTime::FromNs((*unix_ms - 315964800000LL) * 1'000'000);
-    fix.time = utc_on_gps_count + static_cast<double>(GpsMinusUtcSeconds(utc_on_gps_count));
+    fix.time = GpsTimeFromUnixNs(*unix_ms * 1'000'000);
     fix.valid = true;
     fix.lat_deg = *lat;
     fix.lon_deg = *lon;

@@ -1,9 +1,22 @@
 #include "canyon/gnss/statistics.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 namespace canyon::gnss {
+
+double Median(std::vector<double> values) {
+  const std::size_t n = values.size();
+  if (n == 0) return std::numeric_limits<double>::quiet_NaN();
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  if (n % 2 == 1) return *mid;
+  // The lower middle value is the largest of the half below.
+  return 0.5 * (*std::max_element(values.begin(), mid) + *mid);
+}
+
 namespace {
 
 // Series expansion of P(a, x), good for x < a + 1 (Abramowitz & Stegun 6.5.29).

@@ -257,6 +257,23 @@ int GpsMinusUtcSeconds(const GpsTime& t) {
   return leap;
 }
 
+GpsTime GpsTimeFromUnixNs(std::int64_t unix_ns) {
+  // The POSIX count is a UTC label: 86400 s a day, leap seconds left out.
+  const std::int64_t utc_label_ns = unix_ns - kGpsEpochUnixDays * kNsPerDay;
+  return GpsTime::FromNs(utc_label_ns + GpsMinusUtcAtUtcLabel(utc_label_ns) * kNsPerSecond);
+}
+
+GpsTime GpsTimeFromUnixSeconds(double unix_s) {
+  // Whole and fractional seconds apart: a double holds today's UNIX seconds to ~0.2 us only.
+  const double whole_s = std::floor(unix_s);
+  return GpsTimeFromUnixNs(static_cast<std::int64_t>(whole_s) * kNsPerSecond +
+                           static_cast<std::int64_t>(std::llround((unix_s - whole_s) * 1e9)));
+}
+
+std::int64_t UnixNsFromGpsTime(const GpsTime& t) {
+  return t.ns() - GpsMinusUtcSeconds(t) * kNsPerSecond + kGpsEpochUnixDays * kNsPerDay;
+}
+
 CivilTime CivilFromGpsTime(const GpsTime& t, TimeSystem system) {
   switch (system) {
     case TimeSystem::kGpst:

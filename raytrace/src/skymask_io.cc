@@ -15,6 +15,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "canyon/gnss/csv.h"
+
 namespace canyon::raytrace {
 namespace {
 
@@ -47,18 +49,6 @@ std::string Quote(std::string_view s) {
   std::string out = "'";
   for (char ch : s) out += (ch >= 0x20 && ch < 0x7f) ? ch : '?';
   return out + "'";
-}
-
-std::vector<std::string_view> SplitCommas(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
 }
 
 // Lines of a text with their 1-based numbers; blank lines and '#' comments skipped.
@@ -136,7 +126,7 @@ gnss::Parsed<std::vector<LocatedSkymask>> ParseUrbanNavCsv(std::string_view text
   gnss::Parsed<std::vector<LocatedSkymask>> result;
   std::size_t expected_fields = 0;  // set by the header or the first data line
   ForEachLine(text, [&](int number, std::string_view line) {
-    const std::vector<std::string_view> fields = SplitCommas(line);
+    const std::vector<std::string_view> fields = gnss::SplitCsvFields(line, gnss::CsvSpaces::kTrim);
     // The header is a first line whose first column is named lat...; anything else is data.
     std::string first_field(fields.front().substr(0, 3));
     std::transform(
@@ -225,7 +215,7 @@ gnss::Parsed<Skymask> ParseAzimuthElevationCsv(std::string_view text,
   std::vector<int> line_numbers;
   bool first = true;
   ForEachLine(text, [&](int number, std::string_view line) {
-    const std::vector<std::string_view> fields = SplitCommas(line);
+    const std::vector<std::string_view> fields = gnss::SplitCsvFields(line, gnss::CsvSpaces::kTrim);
     if (first && !ParseNumber(fields.front())) {  // the header
       first = false;
       return;

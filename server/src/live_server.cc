@@ -34,18 +34,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr const char* kLogName = "server-log.csv";
 constexpr const char* kEventsName = "server-events.log";
-// The GPS epoch, 1980-01-06 00:00:00 UTC, in UNIX seconds.
-constexpr double kGpsEpochUnix_s = 315964800.0;
-
 double UtcNow_s() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
-
-// GPST of a UNIX time: GPST runs ahead of UTC by the leap seconds since 1980 (IERS Bulletin C).
-gnss::GpsTime GpsTimeFromUnix(double unix_s) {
-  const auto ns = static_cast<std::int64_t>(std::llround((unix_s - kGpsEpochUnix_s) * 1e9));
-  const gnss::GpsTime approx = gnss::GpsTime::FromNs(ns);
-  return approx.PlusNs(gnss::GpsMinusUtcSeconds(approx) * gnss::kNsPerSecond);
 }
 
 std::string WeekTow(const gnss::GpsTime& t) {
@@ -501,7 +491,7 @@ void LiveServer::State::Forget(const std::string& agent) {
 void LiveServer::State::PublishStatus() {
   dds::ServerStatus s;
   s.server_id = options.server_id;
-  s.time = GpsTimeFromUnix(UtcNow_s());
+  s.time = gnss::GpsTimeFromUnixSeconds(UtcNow_s());
   s.uptime_s = Uptime_s();
   s.agents_seen = static_cast<std::uint32_t>(assembler.agents_seen());
   s.agents_alive = static_cast<std::uint32_t>(assembler.alive_agents().size());

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/solution_io.h"
 
@@ -34,7 +35,7 @@ gnss::GpsTime T(int k) {
 
 // A point of the TST area, k mm east-ish so that every solution differs.
 Eigen::Vector3d Pos(int k) {
-  return gnss::EcefFromGeodetic(gnss::Geodetic{22.2983 * M_PI / 180, 114.1791 * M_PI / 180, 5.0}) +
+  return gnss::EcefFromGeodetic(gnss::Geodetic{22.2983 * gnss::kDegToRad, 114.1791 * gnss::kDegToRad, 5.0}) +
          Eigen::Vector3d(0.001 * k, -0.002 * k, 0.0005 * k);
 }
 

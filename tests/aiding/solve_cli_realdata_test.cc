@@ -10,6 +10,7 @@
 
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/statistics.h"
 #include "rtklib_peer.h"
 #include "run_command.h"
 #include "shared_datasets.h"
@@ -44,12 +45,6 @@ std::vector<double> HorizontalErrors(const std::string& pos_text,
   return out;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n == 0 ? NAN : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 TEST(SolveAidedCliRealData, HkTstSdmNeWlsBeatsWlsFdeThroughTheCommand) {
   CANYON_REQUIRE_SHARED_DATA(kKml);
   CANYON_REQUIRE_SHARED_DATA(canyon::testing::kHkTstObs);
@@ -71,7 +66,7 @@ TEST(SolveAidedCliRealData, HkTstSdmNeWlsBeatsWlsFdeThroughTheCommand) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
     const std::vector<double> errors = HorizontalErrors(testing::ReadWholeFile(pos), truth);
     EXPECT_EQ(errors.size(), 986u) << methods[m];
-    median[m] = Median(errors);
+    median[m] = gnss::Median(errors);
     std::printf("canyon solve --method %s: %zu epochs, horizontal median %.2f m\n",
                 methods[m],
                 errors.size(),

@@ -15,6 +15,7 @@
 
 #include "canyon/aiding/aided_solver.h"
 #include "canyon/aiding/street.h"
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/sim/generator.h"
@@ -87,7 +88,7 @@ TEST(UrbanDriveShadowMatching, CrossStreetMedianWithinThreeMetresAndBetterThanWl
       return std::atan2(car.truth[k].vel_enu.x(), car.truth[k].vel_enu.y());
     };
     const std::size_t before = i == 0 ? 0 : i - 1, after = std::min(i + 1, epochs.size() - 1);
-    if (std::abs(std::remainder(heading(after) - heading(before), 2 * M_PI)) > 10.0 * M_PI / 180) {
+    if (std::abs(std::remainder(heading(after) - heading(before), 2 * gnss::kPi)) > 10.0 * gnss::kDegToRad) {
       ++corners;
       continue;
     }

@@ -23,6 +23,7 @@
 #include "canyon/collab/collaborative.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/sim/generator.h"
 
@@ -96,13 +97,6 @@ const Drive& Shared() {
 double HorizontalError_m(const Eigen::Vector3d& pos_ecef, const Eigen::Vector3d& truth_ecef) {
   const gnss::LocalEnuFrame t(gnss::GeodeticFromEcef(truth_ecef));
   return t.EnuFromEcef(pos_ecef).head<2>().norm();
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 double P95(std::vector<double> v) {  // nearest rank, as canyon run's
@@ -254,11 +248,11 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
     std::printf("  %-5s", car.c_str());
     for (const char* m : {"ls", "wls-fde", "sdm", "fgo", "sdm-fgo"}) {
       const std::vector<double>& v = fgo.errors.at(car).at(m);
-      std::printf(" %5.2f / %5.2f", Median(v), P95(v));
+      std::printf(" %5.2f / %5.2f", gnss::Median(v), P95(v));
     }
     const std::vector<double>& a = snapshot.errors.at(car).at("cp-3dma");
     const std::vector<double>& b = fgo.errors.at(car).at("cp-3dma");
-    std::printf(" %6.2f / %6.2f    %6.2f / %6.2f\n", Median(a), P95(a), Median(b), P95(b));
+    std::printf(" %6.2f / %6.2f    %6.2f / %6.2f\n", gnss::Median(a), P95(a), gnss::Median(b), P95(b));
   }
   PrintConfusion("snapshot", snapshot);
   PrintConfusion("fgo", fgo);
@@ -274,16 +268,16 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
     std::printf("  %-5s %3zu epochs: cp-3dma %5.2f / %5.2f, sdm-fgo %5.2f / %5.2f\n",
                 car.c_str(),
                 cp.size(),
-                Median(cp),
+                gnss::Median(cp),
                 P95(cp),
-                Median(sf),
+                gnss::Median(sf),
                 P95(sf));
   }
   std::printf("  all   %3zu epochs: cp-3dma %5.2f / %5.2f, sdm-fgo %5.2f / %5.2f\n",
               all_cp.size(),
-              Median(all_cp),
+              gnss::Median(all_cp),
               P95(all_cp),
-              Median(all_sf),
+              gnss::Median(all_sf),
               P95(all_sf));
 
   // Which layer one solved what: the snapshot run never the factor graph, the fgo run every
@@ -316,22 +310,22 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
   std::printf(
       "all cars: cp-3dma snapshot %.2f / %.2f, cp-3dma fgo %.2f / %.2f, sdm-fgo %.2f / "
       "%.2f m\n",
-      Median(cp_snapshot),
+      gnss::Median(cp_snapshot),
       P95(cp_snapshot),
-      Median(cp_fgo),
+      gnss::Median(cp_fgo),
       P95(cp_fgo),
-      Median(sdm_fgo),
+      gnss::Median(sdm_fgo),
       P95(sdm_fgo));
-  EXPECT_LT(Median(cp_fgo), 0.5 * Median(cp_snapshot));
+  EXPECT_LT(gnss::Median(cp_fgo), 0.5 * gnss::Median(cp_snapshot));
   EXPECT_LT(P95(cp_fgo), 0.5 * P95(cp_snapshot));
-  EXPECT_LE(Median(cp_fgo), Median(sdm_fgo) + 0.25);
+  EXPECT_LE(gnss::Median(cp_fgo), gnss::Median(sdm_fgo) + 0.25);
   EXPECT_LE(P95(cp_fgo), P95(sdm_fgo) + 1.0);
   // Where it corrected: the p95 below sdm-fgo's there (the helpers catch sdm-fgo's wrong
   // streets), the median within 1 m of it (the single differences are noisier than a good
   // sdm-fgo fix).
   ASSERT_GE(all_cp.size(), 10u);
   EXPECT_LE(P95(all_cp), P95(all_sf));
-  EXPECT_LE(Median(all_cp), Median(all_sf) + 1.0);
+  EXPECT_LE(gnss::Median(all_cp), gnss::Median(all_sf) + 1.0);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "rtklib_peer.h"
 #include "shared_datasets.h"
 #include "test_paths.h"
@@ -20,13 +21,6 @@ namespace canyon::gnss {
 namespace {
 
 using canyon::testing::SharedDataPath;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double HorizontalError(const LocalEnuFrame& truth, const Eigen::Vector3d& pos_ecef) {
   const Eigen::Vector3d e = truth.EnuFromEcef(pos_ecef);

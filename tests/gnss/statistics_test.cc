@@ -1,6 +1,9 @@
 #include "canyon/gnss/statistics.h"
 
+#include <algorithm>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +33,27 @@ TEST(ChiSquare, QuantilesMatchTables) {
   EXPECT_NEAR(ChiSquareQuantile(0.99, 100), 135.807, 1e-3);
   for (int dof : {1, 3, 7, 20, 64}) {
     EXPECT_NEAR(ChiSquareCdf(ChiSquareQuantile(0.9, dof), dof), 0.9, 1e-12);
+  }
+}
+
+// The one sample median of the libraries and tools: the middle value, the mean of the two
+// middle ones for an even count, NaN for none; equal to the sorted sample's, bit for bit.
+TEST(Median, OddEvenEmptyAndAgainstTheSortedSample) {
+  EXPECT_EQ(Median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_EQ(Median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_EQ(Median({-7.5}), -7.5);
+  EXPECT_EQ(Median({2.0, 2.0, 1.0, 9.0}), 2.0);
+  EXPECT_TRUE(std::isnan(Median({})));
+  std::mt19937_64 rng(9);
+  std::lognormal_distribution<double> d(1.0, 1.5);
+  for (std::size_t n = 1; n < 60; ++n) {
+    std::vector<double> v(n);
+    for (double& x : v) x = d(rng);
+    std::vector<double> sorted = v;
+    std::sort(sorted.begin(), sorted.end());
+    const double expected =
+        n % 2 ? sorted[n / 2] : 0.5 * (sorted[n / 2 - 1] + sorted[n / 2]);
+    EXPECT_EQ(Median(v), expected) << n;
   }
 }
 

@@ -68,6 +68,56 @@ TEST(TimeScales, LeapSecondsAroundTheLastStep) {
   EXPECT_EQ(GpsMinusUtcSeconds(GpsTimeFromCivil(Civil(2021, 4, 28, 19, 0, 0))), 18);
 }
 
+// UNIX time (the POSIX count of UTC seconds, leap seconds left out) against closed forms: the
+// GPS epoch 1980-01-06 is 3657 days after 1970-01-01, i.e. UNIX 315964800 s, and GPST - UTC is
+// 0 there, 1 s from 1981-07-01 and 18 s from 2017-01-01 (IERS Bulletin C).
+TEST(TimeScales, UnixTimeClosedForms) {
+  constexpr std::int64_t kS = kNsPerSecond;
+  EXPECT_EQ(GpsTimeFromUnixNs(315964800 * kS).ns(), 0);
+  EXPECT_EQ(GpsTimeFromUnixSeconds(315964800.0).ns(), 0);
+  // 1981-07-01 00:00:00 UTC: 4199 days after 1970-01-01; one leap second from then on.
+  EXPECT_EQ(GpsTimeFromUnixNs(4199 * 86400 * kS - 1).ns(), (4199 - 3657) * 86400 * kS - 1);
+  EXPECT_EQ(GpsTimeFromUnixNs(4199 * 86400 * kS).ns(), (4199 - 3657) * 86400 * kS + kS);
+  // 2017-01-01 00:00:00 UTC = UNIX 1483228800 s: 18 s; the second before it, 17 s, so two GPST
+  // seconds lie between the UNIX seconds 1483228799 and 1483228800 (23:59:60 was inserted).
+  const GpsTime before = GpsTimeFromUnixNs(1483228799 * kS);
+  const GpsTime after = GpsTimeFromUnixNs(1483228800 * kS);
+  EXPECT_EQ(before.ns(), (1483228799 - 315964800 + 17) * kS);
+  EXPECT_EQ(after.ns(), (1483228800 - 315964800 + 18) * kS);
+  EXPECT_EQ(after - before, 2.0);
+  // GPS week 2000 began 2018-05-06 00:00:00 GPST, 23:59:42 UTC of the day before.
+  const GpsTime week2000 = GpsTimeFromUnixSeconds(315964800.0 + 2000 * 604800.0 - 18.0);
+  EXPECT_EQ(week2000.Week(), 2000);
+  EXPECT_EQ(week2000.TowNs(), 0);
+  EXPECT_EQ(CivilFromGpsTime(week2000, TimeSystem::kUtc), Civil(2018, 5, 5, 23, 59, 42));
+  // Fractions of a second survive a double of today's magnitude (0.2 us apart).
+  EXPECT_EQ(GpsTimeFromUnixSeconds(1700000000.25).ns() - GpsTimeFromUnixNs(1700000000 * kS).ns(),
+            250'000'000);
+}
+
+// The same instants as the UTC calendar labels name them, and back to the UNIX count.
+TEST(TimeScales, UnixTimeAgreesWithUtcLabelsAndRoundTrips) {
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<std::int64_t> ns(315964800LL * kNsPerSecond,
+                                                 4102444800LL * kNsPerSecond);  // 1980 .. 2100
+  for (int i = 0; i < 2000; ++i) {
+    const std::int64_t unix_ns = ns(rng);
+    const GpsTime t = GpsTimeFromUnixNs(unix_ns);
+    const std::int64_t days = unix_ns / (86400 * kNsPerSecond);
+    const std::int64_t of_day = unix_ns - days * 86400 * kNsPerSecond;
+    CivilTime label = CivilFromGpsTime(GpsTime::FromNs((days - 3657) * 86400 * kNsPerSecond));
+    label.hour = static_cast<int>(of_day / (3600 * kNsPerSecond));
+    label.minute = static_cast<int>(of_day / (60 * kNsPerSecond) % 60);
+    label.second_ns = of_day % (60 * kNsPerSecond);
+    ASSERT_EQ(t, GpsTimeFromCivil(label, TimeSystem::kUtc)) << unix_ns;
+    ASSERT_EQ(UnixNsFromGpsTime(t), unix_ns);
+  }
+  // The inserted second 2016-12-31 23:59:60 UTC has no UNIX count of its own: it maps onto
+  // 23:59:59 again.
+  const GpsTime leap = GpsTimeFromUnixNs(1483228799LL * kNsPerSecond) + 1.5;
+  EXPECT_EQ(UnixNsFromGpsTime(leap), 1483228799LL * kNsPerSecond + 500'000'000);
+}
+
 TEST(TimeScales, BeidouTimeIsGpsMinus14Seconds) {
   // BDT week 0 starts 2006-01-01 00:00:00 UTC (BDS-SIS-ICD-B1I 4.2), when GPST - UTC = 14 s.
   const GpsTime bdt0 = GpsTimeFromBdsWeekSow(0, 0.0);

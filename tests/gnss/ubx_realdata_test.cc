@@ -15,6 +15,7 @@
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/receiver_log.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/gnss/ubx.h"
 #include "convbin_peer.h"
 #include "shared_datasets.h"
@@ -257,8 +258,7 @@ TEST(UbxRealData, GalileoInavEphemeridesPositionTheReceiver) {
       errors.push_back(std::hypot(e.x(), e.y()));
     }
     ASSERT_GT(errors.size(), 100u) << systems;
-    std::sort(errors.begin(), errors.end());
-    const double median = errors[errors.size() / 2];
+    const double median = Median(errors);
     std::printf("cold start, %s only with canyon's ephemerides: %zu of %zu epochs solved, "
                 "horizontal median %.2f m from the receiver's mean NAV-PVT fix\n",
                 systems, errors.size(), sols.size(), median);

@@ -17,6 +17,7 @@
 #include "canyon/gnss/orbit.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/raytrace/skymask.h"
@@ -50,11 +51,6 @@ std::unique_ptr<Scene> BuildScene(const std::string& rel, const gnss::Geodetic& 
   return scene;
 }
 
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? NAN : v[v.size() / 2];
-}
-
 struct Differences {
   double median_deg = 0.0, max_deg = 0.0;
 };
@@ -64,7 +60,7 @@ Differences Compare(const Skymask& a, const Skymask& b) {
   for (std::size_t k = 0; k < std::min(a.elevation_rad.size(), b.elevation_rad.size()); ++k) {
     d.push_back(std::abs(a.elevation_rad[k] - b.elevation_rad[k]) * kRadToDeg);
   }
-  return {Median(d), d.empty() ? NAN : *std::max_element(d.begin(), d.end())};
+  return {gnss::Median(d), d.empty() ? NAN : *std::max_element(d.begin(), d.end())};
 }
 
 TEST(HkTstValidation, SkymaskFromTheKmlReproducesAae6102) {

@@ -26,6 +26,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/plot/plot.h"
 #include "canyon/raytrace/los.h"
 #include "canyon/scenarios/runner.h"
@@ -54,12 +55,6 @@ struct FileStats {
   double spp_h_median_m = NAN;
   double spp_solved_fraction = 0.0;
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
 
 // The statistics of one observation file at the surveyed point.
 FileStats Measure(const gnss::ObsData& obs,
@@ -95,7 +90,7 @@ FileStats Measure(const gnss::ObsData& obs,
     const Eigen::Vector3d e = truth.EnuFromEcef(s.rx_pos_ecef);
     horizontal.push_back(std::hypot(e.x(), e.y()));
   }
-  stats.spp_h_median_m = Median(horizontal);
+  stats.spp_h_median_m = gnss::Median(horizontal);
   stats.spp_solved_fraction =
       solutions.empty() ? 0.0 : static_cast<double>(horizontal.size()) / solutions.size();
   return stats;
@@ -144,7 +139,7 @@ std::vector<Residual> ResidualsAfterTheClock(const gnss::ObsData& obs,
     for (const auto& [r, los] : sats) {
       const auto it = los_by_group.find(r->clock_group);
       if (it == los_by_group.end() || it->second.size() < 2) continue;
-      out.push_back({r->azel.elevation_rad / kDegToRad, los, r->residual_m - Median(it->second)});
+      out.push_back({r->azel.elevation_rad / kDegToRad, los, r->residual_m - gnss::Median(it->second)});
     }
   }
   return out;
@@ -161,7 +156,7 @@ ResidualStats StatsOf(std::vector<double> abs_m) {
   s.n = static_cast<int>(abs_m.size());
   if (abs_m.empty()) return s;
   std::sort(abs_m.begin(), abs_m.end());
-  s.median_m = abs_m[abs_m.size() / 2];
+  s.median_m = gnss::Median(abs_m);
   s.p95_m = abs_m[static_cast<std::size_t>(0.95 * (abs_m.size() - 1))];
   const std::array<double, 3> bounds = {50.0, 100.0, 150.0};
   for (std::size_t b = 0; b < 3; ++b) {
@@ -407,7 +402,7 @@ TEST_F(HkF9pRealism, Cn0ByElevationBandAndTrackedSatellites) {
       const std::vector<double> s = cn0(simulated, los, lo, hi);
       const std::string band = std::to_string(static_cast<int>(lo)) + "-" +
                                std::to_string(static_cast<int>(hi)) + " deg";
-      const double dr = Median(r), ds = Median(s);
+      const double dr = gnss::Median(r), ds = gnss::Median(s);
       std::printf("| %s | %s | %zu / %zu | %.1f / %.1f | %+.1f |\n", los ? "LOS" : "NLOS",
                   band.c_str(), r.size(), s.size(), dr, ds, ds - dr);
       if (r.size() >= 100 && s.size() >= 100) {

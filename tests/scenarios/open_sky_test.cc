@@ -19,6 +19,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "rtklib_peer.h"
@@ -28,13 +29,6 @@ namespace canyon::scenarios {
 namespace {
 
 using gnss::Constellation;
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 double Horizontal(const gnss::LocalEnuFrame& truth, const Eigen::Vector3d& pos_ecef) {
   const Eigen::Vector3d e = truth.EnuFromEcef(pos_ecef);
@@ -60,7 +54,7 @@ Row Canyon(const std::string& name,
     if (gnss::HasPosition(s.status)) errors.push_back(Horizontal(truth, s.rx_pos_ecef));
   }
   row.solved = errors.size();
-  row.median_m = Median(errors);
+  row.median_m = gnss::Median(errors);
   return row;
 }
 
@@ -71,7 +65,7 @@ Row Rtklib(const std::string& name,
   std::vector<double> errors;
   for (const auto& s : sols) errors.push_back(Horizontal(truth, s.pos_ecef));
   row.solved = errors.size();
-  row.median_m = Median(errors);
+  row.median_m = gnss::Median(errors);
   return row;
 }
 

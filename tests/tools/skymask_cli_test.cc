@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "canyon/gnss/constants.h"
 #include "run_command.h"
 #include "test_paths.h"
 
@@ -22,7 +23,8 @@ using testing::ReadWholeFile;
 using testing::RunCommand;
 namespace fs = std::filesystem;
 
-constexpr double kPi = 3.14159265358979323846;
+using gnss::kDegToRad;
+using gnss::kRadToDeg;
 
 using testing::Canyon;
 
@@ -78,9 +80,9 @@ TEST_F(SkymaskCli, PointSkymaskMatchesTheClosedFormAndDrawsAPng) {
   EXPECT_NEAR(rows[0][1], 114.17, 1e-9);
   EXPECT_NEAR(rows[0][2], 1.5, 1e-9);
   // Azimuth 90 faces the wall: atan((30 - 1.5) / 10); azimuth 270 is open.
-  EXPECT_NEAR(rows[0][3 + 90], std::atan(28.5 / 10.0) * 180.0 / kPi, 0.05);
+  EXPECT_NEAR(rows[0][3 + 90], std::atan(28.5 / 10.0) * kRadToDeg, 0.05);
   EXPECT_NEAR(
-      rows[0][3 + 60], std::atan(28.5 * std::sin(60.0 * kPi / 180.0) / 10.0) * 180.0 / kPi, 0.05);
+      rows[0][3 + 60], std::atan(28.5 * std::sin(60.0 * kDegToRad) / 10.0) * kRadToDeg, 0.05);
   EXPECT_EQ(rows[0][3 + 270], 0.0);
   EXPECT_EQ(rows[0][3], rows[0][3 + 360]);
   const std::string png = ReadWholeFile(dir_ / "one.png");
@@ -107,7 +109,7 @@ TEST_F(SkymaskCli, GridLinesEqualSinglePoints) {
   // Closer to the wall, higher boundary: east column above the west column at azimuth 90.
   EXPECT_GT(rows[5][3 + 90], rows[4][3 + 90]);
   EXPECT_GT(rows[4][3 + 90], rows[3][3 + 90]);
-  EXPECT_NEAR(rows[5][3 + 90], std::atan(28.5 / 5.0) * 180.0 / kPi, 0.05);
+  EXPECT_NEAR(rows[5][3 + 90], std::atan(28.5 / 5.0) * kRadToDeg, 0.05);
   // The geographic form over the same area gives the same number of points.
   const auto area = RunCommand(Canyon("skymask -q --model " + Path("box.obj") +
                                       " --area 22.29995 114.16995 22.30005 114.17005"

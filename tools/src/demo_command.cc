@@ -16,6 +16,7 @@
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/constellation.h"
 #include "canyon/sim/open_sky.h"
@@ -50,12 +51,6 @@ constexpr DemoReceiver kReceivers[] = {
     {"RX5", 22.298650, 114.178760},
 };
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 struct ErrorStats {
   std::size_t epochs = 0;
   std::vector<double> horizontal_m;
@@ -89,7 +84,7 @@ void PrintErrorColumns(const ErrorStats& s) {
   }
   const double n = static_cast<double>(s.horizontal_m.size());
   std::printf(" %8zu %8zu %12.2f %12.2f %10.2f\n", s.epochs, s.horizontal_m.size(),
-              Median(s.horizontal_m), s.h_sum_m / n, s.v_sum_m / n);
+              gnss::Median(s.horizontal_m), s.h_sum_m / n, s.v_sum_m / n);
 }
 
 // The five receivers in the generated city: `canyon run` on the compiled-in

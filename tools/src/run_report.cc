@@ -9,6 +9,7 @@
 #include <ostream>
 
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/statistics.h"
 
 namespace canyon::tools {
 namespace {
@@ -67,14 +68,6 @@ MethodStats StatsOf(const ReceiverOutcome& rx, RunMethod method) {
     m.std_m = std::sqrt(sum_sq / static_cast<double>(m.epochs - 1));
   }
   return m;
-}
-
-// The median (mean of the middle two for an even count); NaN when empty.
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 std::string Epochs(std::size_t n) { return std::to_string(n) + (n == 1 ? " epoch" : " epochs"); }
@@ -152,9 +145,9 @@ void ClassesOf(const ReceiverOutcome& rx,
     own_m.push_back(*own);
   }
   s.corrected_with_truth = cp_m.size();
-  s.cp_3dma_corrected_median_m = Median(cp_m);
+  s.cp_3dma_corrected_median_m = gnss::Median(cp_m);
   s.cp_3dma_corrected_p95_m = P95(cp_m);
-  s.layer_one_corrected_median_m = Median(own_m);
+  s.layer_one_corrected_median_m = gnss::Median(own_m);
   s.layer_one_corrected_p95_m = P95(own_m);
 }
 
@@ -198,7 +191,7 @@ std::vector<ReceiverSummary> Summarize(const std::vector<ReceiverOutcome>& recei
     s.outcome = &rx;
     for (const RunMethod m : methods) s.methods.push_back(StatsOf(rx, m));
     s.predicted_class = MostFrequentClass(rx.predicted_class_epochs);
-    s.predicted_error_m = Median(rx.predicted_errors_m);
+    s.predicted_error_m = gnss::Median(rx.predicted_errors_m);
     const MethodStats ls = StatsOf(rx, RunMethod::kLs);  // whether or not LS is reported
     if (ls.epochs > 0) {
       s.ls_mean_m = ls.mean_m;

@@ -11,7 +11,9 @@
 #include <utility>
 
 #include "canyon/gnss/constants.h"
+#include "canyon/gnss/csv.h"
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/gnss/time.h"
 
 namespace canyon::tools {
@@ -22,18 +24,6 @@ std::string_view Trim(std::string_view s) {
   while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r'))
     s.remove_suffix(1);
   return s;
-}
-
-std::vector<std::string_view> SplitCommas(std::string_view line) {
-  std::vector<std::string_view> fields;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t comma = line.find(',', start);
-    fields.push_back(Trim(line.substr(start, comma - start)));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
-  }
-  return fields;
 }
 
 // A finite number over the whole token (std::from_chars; no NaN, no trailing text).
@@ -96,7 +86,9 @@ gnss::Parsed<TruthRows> ReadTruthCsv(const std::string& path) {
   while (names.empty() && std::getline(in, line)) {
     ++number;
     if (Trim(line).empty()) continue;
-    for (const std::string_view f : SplitCommas(line)) names.emplace_back(f);
+    for (const std::string_view f : gnss::SplitCsvFields(line, gnss::CsvSpaces::kTrim)) {
+      names.emplace_back(f);
+    }
   }
   const auto column = [&](const char* name) -> int {
     const auto it = std::find(names.begin(), names.end(), name);
@@ -125,7 +117,7 @@ gnss::Parsed<TruthRows> ReadTruthCsv(const std::string& path) {
   while (std::getline(in, line)) {
     ++number;
     if (Trim(line).empty()) continue;
-    const std::vector<std::string_view> f = SplitCommas(line);
+    const std::vector<std::string_view> f = gnss::SplitCsvFields(line, gnss::CsvSpaces::kTrim);
     if (f.size() != names.size()) {
       sink.Add(number,
                "row",
@@ -245,7 +237,7 @@ ErrorStats HorizontalStats(const std::vector<EpochError>& epochs) {
   double sum = 0.0;
   for (const double x : v) sum += x;
   s.mean_h_m = sum / static_cast<double>(n);
-  s.median_h_m = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  s.median_h_m = gnss::Median(v);
   s.p95_h_m = v[static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(n))) - 1];
   s.max_h_m = v.back();
   return s;

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/raytrace/skymask.h"
 
@@ -34,7 +35,7 @@ struct CandidateGridOptions {
   raytrace::SkymaskOptions skymask;
   // A candidate whose skymask is at least this high at every azimuth is dropped (rad). The
   // skymask search reports a fully blocked azimuth at 90 deg minus half its resolution.
-  double all_blocked_elevation_rad = 89.0 * 3.14159265358979323846 / 180.0;
+  double all_blocked_elevation_rad = 89.0 * gnss::kDegToRad;
   int threads = 0;  // for tracing new skymasks; 0 = all hardware threads
   // Cache size limit (lattice points). Beyond it, the points least recently used are dropped
   // (never those of the current search area). 50,000 points of 361 elevations are ~150 MB.

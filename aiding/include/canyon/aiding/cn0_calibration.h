@@ -14,13 +14,14 @@
 #include <Eigen/Core>
 
 #include "canyon/aiding/visibility.h"
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/sat_id.h"
 #include "canyon/raytrace/skymask.h"
 
 namespace canyon::aiding {
 
 struct Cn0CalibrationOptions {
-  double margin_rad = 3.0 * 3.14159265358979323846 / 180.0;
+  double margin_rad = 3.0 * gnss::kDegToRad;
   // Fewer samples of either class: no calibration (the given levels stay).
   int min_samples = 50;
   // A constellation's offset needs this many predicted-LOS samples of its own.

@@ -41,6 +41,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/sat_id.h"
@@ -122,7 +123,7 @@ struct ErrorMapOptions {
       true, true, true, true, false, false, false};
   sim::ReceiverModel receiver = *sim::ReceiverModelByName("ublox-m8t");
   sim::ModelSwitches models = PredictionModels();
-  double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;  // of the simulation
+  double elevation_mask_rad = 5.0 * gnss::kDegToRad;  // of the simulation
   std::uint64_t seed = 1;  // matters only with models.noise or models.atmosphere_residuals
 
   // The positioning a receiver runs: LS by default (the collaborative paper's baseline).

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
@@ -80,7 +81,7 @@ struct ObservedSatellite {
 struct EpochSatellitesOptions {
   // Satellites below this elevation are left out (rad). The skymask of a street point is
   // usually blocked down there anyway; 0 keeps everything above the horizon.
-  double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 5.0 * gnss::kDegToRad;
   // Constellations used (indexed by gnss::Index(Constellation)).
   std::array<bool, gnss::kNumConstellations> systems = {true, true, true, true, true, false, false};
   // Also list satellites that have a valid broadcast ephemeris and are above the mask but have

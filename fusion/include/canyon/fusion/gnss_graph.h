@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/gnss/observation.h"
@@ -53,7 +54,7 @@ struct FgoOptions {
   // default. Lower masks trade: on the Berlin drive 5 deg takes the batch's p95 from 25.1 to
   // 17.5 m, on the static HK TST file it takes fgo's median from 1.46 to 1.56 m, worse than
   // wls-fde's 1.53 m (docs/fusion.md).
-  double elevation_mask_rad = 15.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 15.0 * gnss::kDegToRad;
   FgoMode mode = FgoMode::kWindow;
   double window_s = 30.0;  // kWindow: the epochs within this span of the newest
   // Robust losses on the whitened residuals, with their scale in standard deviations: a

@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
@@ -50,7 +51,7 @@ struct DdOptions {
   WeightingOptions weighting = DefaultDdWeighting();
   // Masks applied at both receivers (a satellite below the mask at either one is not used).
   // A measurement without C/N0 passes the C/N0 mask.
-  double elevation_mask_rad = 15.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 15.0 * kDegToRad;
   double snr_mask_dbhz = 0.0;  // 0: off
   // Constellations used; SBAS and NavIC off by default.
   std::array<bool, kNumConstellations> systems = {true, true, true, true, true, false, false};

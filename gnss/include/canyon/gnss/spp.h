@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
@@ -36,7 +37,7 @@ struct SppOptions {
   WeightingOptions weighting;
   // Elevation and C/N0 masks ("ESF" in Wen et al. 2018 uses 20 deg and 45 dB-Hz).
   // A measurement without C/N0 passes the C/N0 mask.
-  double elevation_mask_rad = 15.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 15.0 * kDegToRad;
   double snr_mask_dbhz = 0.0;  // 0: off
   // Constellations used (indexed by Index(Constellation)); SBAS and NavIC off by default.
   std::array<bool, kNumConstellations> systems = {true, true, true, true, true, false, false};

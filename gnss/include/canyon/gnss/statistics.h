@@ -1,7 +1,14 @@
-// Distributions used by the consistency tests (FDE, ratio tests).
+// Distributions used by the consistency tests (FDE, ratio tests), and the sample median of
+// the reports and the robust estimators.
 #pragma once
 
+#include <vector>
+
 namespace canyon::gnss {
+
+// The median of a sample: its middle value, the mean of the two middle ones for an even
+// count; NaN when it is empty. O(n) (std::nth_element on the copy it takes).
+double Median(std::vector<double> values);
 
 // Regularized lower incomplete gamma function P(a, x), a > 0, x >= 0.
 double RegularizedGammaP(double a, double x);

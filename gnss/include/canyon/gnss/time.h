@@ -96,6 +96,17 @@ CivilTime CivilFromGpsTime(const GpsTime& t, TimeSystem system = TimeSystem::kGp
 // GPST - UTC in whole seconds at the instant t (IERS Bulletin C table, 0 before 1981-07-01).
 int GpsMinusUtcSeconds(const GpsTime& t);
 
+// GPST of a UNIX time: nanoseconds (or seconds, rounded to the nanosecond) since 1970-01-01
+// 00:00:00 UTC on the POSIX count, which leaves the leap seconds out: the UTC instant plus
+// GPST - UTC at it (1980-01-06 00:00:00 UTC = UNIX 315964800 s = GPST 0; from 2017-01-01
+// 00:00:00 UTC on, GPST = UTC + 18 s). The one conversion of the system clock, the server's
+// and the agent's, and of Android's UnixTimeMillis.
+GpsTime GpsTimeFromUnixNs(std::int64_t unix_ns);
+GpsTime GpsTimeFromUnixSeconds(double unix_s);
+// Its inverse: the UNIX nanoseconds of a GPST instant. The GPST second of an inserted leap
+// second (UTC 23:59:60) maps onto UNIX's 23:59:59 once more, as POSIX clocks repeat it.
+std::int64_t UnixNsFromGpsTime(const GpsTime& t);
+
 // BeiDou week and seconds of week (BDT) of a GPST instant, and back.
 int BdsWeek(const GpsTime& t);
 double BdsSow_s(const GpsTime& t);

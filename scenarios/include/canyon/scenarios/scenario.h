@@ -12,11 +12,12 @@
 #include <string_view>
 #include <vector>
 
-#include "canyon/sim/clutter.h"
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/sat_id.h"
 #include "canyon/gnss/time.h"
+#include "canyon/sim/clutter.h"
 
 namespace canyon::scenarios {
 
@@ -105,7 +106,7 @@ struct ModelSwitches {
   bool atmosphere_residuals = true;
   bool noise = true;
   // Satellites below this elevation (receiver horizon) are not simulated.
-  double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 5.0 * gnss::kDegToRad;
   // sim::MaterialOptions::facade_roughness_m (0: smooth facades).
   double facade_roughness_m = 0.0;
   // What the city model leaves out (sim/clutter.h; off by default): `models.clutter`, a

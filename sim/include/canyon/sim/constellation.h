@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/time.h"
 
@@ -16,7 +17,7 @@ struct WalkerPattern {
   int num_planes = 6;       // p
   int phasing = 2;          // f: phase offset between adjacent planes = f * 360 / t degrees
   double semi_major_axis_m = 26559.7e3;
-  double inclination_rad = 55.0 * 3.14159265358979323846 / 180.0;
+  double inclination_rad = 55.0 * gnss::kDegToRad;
   double eccentricity = 0.005;
   double first_plane_raan_rad = 0.0;
 };

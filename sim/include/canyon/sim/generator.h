@@ -38,6 +38,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/observation.h"
@@ -97,7 +98,7 @@ struct SimulationOptions {
   std::array<bool, gnss::kNumConstellations> systems = {true, true, true, true, false, false, false};
   ModelSwitches models;
   // Satellites below this elevation in the receiver's horizon are not simulated (no label).
-  double elevation_mask_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double elevation_mask_rad = 5.0 * gnss::kDegToRad;
   std::uint64_t seed = 1;
   // Worker threads (0: the hardware's); the output does not depend on it.
   int threads = 0;

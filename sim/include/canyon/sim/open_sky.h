@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/observation.h"
 #include "canyon/gnss/time.h"
@@ -22,7 +23,7 @@ struct ReceiverClock {
 };
 
 struct OpenSkyOptions {
-  double elevation_cutoff_rad = 5.0 * 3.14159265358979323846 / 180.0;
+  double elevation_cutoff_rad = 5.0 * gnss::kDegToRad;
   double pseudorange_sigma_m = 0.5;  // zenith, grows as 1 / sin(el)
   // The simulated ionosphere and troposphere differ from the receiver's models by these
   // factors, so the corrections do not cancel exactly.

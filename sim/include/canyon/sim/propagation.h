@@ -22,6 +22,7 @@
 #include <string_view>
 
 #include "canyon/citymodels/city_mesh.h"
+#include "canyon/gnss/constants.h"
 #include "canyon/raytrace/diffraction.h"
 #include "canyon/raytrace/reflection.h"
 #include "canyon/sim/antenna.h"
@@ -108,7 +109,7 @@ std::complex<double> FresnelIntegrals(double x);
 struct UtdGeometry {
   double phi_rad = 0.0;
   double phi_incident_rad = 0.0;
-  double beta0_rad = 0.5 * 3.14159265358979323846;
+  double beta0_rad = 0.5 * gnss::kPi;
   double wedge_n = 1.5;
   double distance_parameter_m = 1.0;  // L
 };
