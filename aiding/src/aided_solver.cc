@@ -54,10 +54,18 @@ std::string AidedOptions::Validate() const {
   if (std::string e = satellites.Validate(); !e.empty()) return e;
   if (std::string e = nlos.Validate(); !e.empty()) return e;
   if (!(sdm_memory_s >= 0.0 && std::isfinite(sdm_memory_s))) {
-    return "AidedOptions::sdm_memory_s must be >= 0";
+    return "AidedOptions::sdm_memory_s = " + std::to_string(sdm_memory_s) + ", must be >= 0";
   }
-  if (!(integrity.k_h > 0.0 && integrity.min_protection_m >= 0.0)) {
-    return "IntegrityOptions::k_h must be > 0 and min_protection_m >= 0";
+  return integrity.Validate();
+}
+
+std::string IntegrityOptions::Validate() const {
+  if (!(k_h > 0.0 && std::isfinite(k_h))) {
+    return "IntegrityOptions::k_h = " + std::to_string(k_h) + ", must be > 0";
+  }
+  if (!(min_protection_m >= 0.0 && std::isfinite(min_protection_m))) {
+    return "IntegrityOptions::min_protection_m = " + std::to_string(min_protection_m) +
+           ", must be >= 0";
   }
   return "";
 }

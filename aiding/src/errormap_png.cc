@@ -45,10 +45,26 @@ std::string Metres(double v) {
 
 }  // namespace
 
+std::string ErrorMapPngOptions::Validate() const {
+  if (!(cell_px >= 0 && cell_px <= 1000)) {
+    return "ErrorMapPngOptions::cell_px = " + std::to_string(cell_px) + ", must be in [0, 1000]";
+  }
+  if (!(max_map_px >= 16 && max_map_px <= 20000)) {
+    return "ErrorMapPngOptions::max_map_px = " + std::to_string(max_map_px) +
+           ", must be in [16, 20000]";
+  }
+  if (!(max_error_m >= 0.0 && std::isfinite(max_error_m))) {
+    return "ErrorMapPngOptions::max_error_m = " + std::to_string(max_error_m) +
+           ", must be >= 0 (0: twice the bad threshold)";
+  }
+  return "";
+}
+
 std::string WriteErrorMapPng(const ErrorMap& map,
                              const citymodels::CityMesh* mesh,
                              const std::string& path,
                              const ErrorMapPngOptions& options) {
+  if (std::string e = options.Validate(); !e.empty()) return e;
   const int cols = map.grid.NumCols(), rows = map.grid.NumRows();
   if (cols < 1 || rows < 1) return "the map has no point";
   const int k = options.cell_px > 0 ? options.cell_px

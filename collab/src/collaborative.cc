@@ -254,12 +254,7 @@ std::string CollabOptions::Validate() const {
         std::isfinite(fgo_prior_min_sigma_m) && fgo_prior_truncation > 0)) {
     return "CollabOptions::fgo_prior_*: need scale > 0, min_sigma_m > 0, truncation > 0";
   }
-  if (!(dd_match.sigma_m > 0 && dd_match.truncation > 0 && dd_match.nlos_cost >= 0 &&
-        dd_match.tie >= 0 && dd_match.min_satellites >= 2)) {
-    return "CollabOptions::dd_match: need sigma_m > 0, truncation > 0, nlos_cost >= 0, "
-           "tie >= 0, min_satellites >= 2";
-  }
-  return "";
+  return dd_match.Validate();
 }
 
 CollabOptions CollabOptions::ForSystems(const std::array<bool, gnss::kNumConstellations>& systems,

@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <optional>
 #include <set>
+#include <string>
 
 #include "canyon/aiding/shadow_matching.h"
 #include "canyon/gnss/orbit.h"
@@ -112,9 +114,39 @@ void CheckHelpersAgainstEachOther(std::span<const DdMatchReceiver> helpers,
 
 }  // namespace
 
+std::string DdMatchOptions::Validate() const {
+  const auto bad = [](const char* member, double value, const char* must) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "DdMatchOptions::%s = %.3f, must be %s", member, value, must);
+    return std::string(buf);
+  };
+  if (!(sigma_m > 0.0 && std::isfinite(sigma_m))) return bad("sigma_m", sigma_m, "> 0");
+  if (!(truncation > 0.0 && std::isfinite(truncation))) {
+    return bad("truncation", truncation, "> 0");
+  }
+  if (!(nlos_cost >= 0.0 && std::isfinite(nlos_cost))) return bad("nlos_cost", nlos_cost, ">= 0");
+  if (!(tie >= 0.0 && std::isfinite(tie))) return bad("tie", tie, ">= 0");
+  if (!(min_satellites >= 2)) {
+    return "DdMatchOptions::min_satellites = " + std::to_string(min_satellites) +
+           ", must be >= 2";
+  }
+  if (!(cn0_weight >= 0.0 && std::isfinite(cn0_weight))) {
+    return bad("cn0_weight", cn0_weight, ">= 0");
+  }
+  if (!(helper_consistency_m > 0.0 && std::isfinite(helper_consistency_m))) {
+    return bad("helper_consistency_m", helper_consistency_m, "> 0");
+  }
+  if (!(max_inconsistent_per_pair >= 0)) {
+    return "DdMatchOptions::max_inconsistent_per_pair = " +
+           std::to_string(max_inconsistent_per_pair) + ", must be >= 0";
+  }
+  return ephemeris.Validate();
+}
+
 HelperCheck CheckHelpers(std::span<const DdMatchReceiver> helpers,
                          const gnss::NavData& nav,
                          const DdMatchOptions& options) {
+  assert(options.Validate().empty());
   std::vector<HelperTerms> terms;
   for (const DdMatchReceiver& h : helpers) terms.push_back(TermsOf(h, nav, options));
   std::vector<bool> dropped(helpers.size(), false);
@@ -133,6 +165,7 @@ DdMatchResult DdShadowMatch(std::span<const aiding::Candidate> candidates,
                             std::span<const DdMatchReceiver> helpers,
                             const gnss::NavData& nav,
                             const DdMatchOptions& options) {
+  assert(options.Validate().empty());
   DdMatchResult result;
   result.num_candidates = static_cast<int>(candidates.size());
   // The rover's tracked satellites with a pseudorange it may use.

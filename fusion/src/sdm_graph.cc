@@ -111,8 +111,10 @@ std::string SdmFgoOptions::Validate() const {
   if (std::string e = satellites.Validate(); !e.empty()) return e;
   if (std::string e = calibration.Validate(); !e.empty()) return e;
   if (std::string e = nlos.Validate(); !e.empty()) return e;
+  if (std::string e = integrity.Validate(); !e.empty()) return e;
   if (!(min_position_sigma_m > 0.0 && std::isfinite(min_position_sigma_m))) {
-    return "SdmFgoOptions::min_position_sigma_m must be > 0";
+    return "SdmFgoOptions::min_position_sigma_m = " + std::to_string(min_position_sigma_m) +
+           ", must be > 0";
   }
   return "";
 }

@@ -498,6 +498,8 @@ std::string DdOptions::Validate() const {
   return weighting.Validate();
 }
 
+std::string DdBatchOptions::Validate() const { return rover_spp.Validate(); }
+
 Eigen::MatrixXd DoubleDifferenceOperator(int num_satellites, int reference_index) {
   assert(num_satellites >= 2 && reference_index >= 0 && reference_index < num_satellites);
   Eigen::MatrixXd d = Eigen::MatrixXd::Zero(num_satellites - 1, num_satellites);
@@ -884,6 +886,7 @@ std::vector<DdSolution> SolveDoubleDifferenceObservations(const DoubleDifference
                                                           const ObsData& base_obs,
                                                           const Eigen::Vector3d& base_pos_ecef,
                                                           const NavData& nav) {
+  assert(batch.Validate().empty());
   const SppSolver spp(batch.rover_spp);
   // Base epochs by time tag.
   std::vector<const ObsEpoch*> base_epochs;

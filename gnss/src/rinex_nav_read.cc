@@ -11,6 +11,7 @@
 // A11, GEO (SBAS) records of section 9.2. RINEX 4.00: the '>' records EPH (per message type),
 // STO, EOP and ION of its navigation file description.
 #include <algorithm>
+#include <cassert>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -1393,9 +1394,17 @@ class NavReader {
 
 }  // namespace
 
+std::string RinexNavReadOptions::Validate() const {
+  if (!(max_errors >= 1)) {
+    return "RinexNavReadOptions::max_errors = " + std::to_string(max_errors) + ", must be >= 1";
+  }
+  return "";
+}
+
 Parsed<NavData> ReadRinexNav(std::string_view text,
                              const std::string& name,
                              const RinexNavReadOptions& options) {
+  assert(options.Validate().empty());
   return NavReader(text, name, options).Run();
 }
 

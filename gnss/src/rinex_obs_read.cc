@@ -9,6 +9,7 @@
 // Layout references: RINEX 2.11 tables A1 (header) and A2 (data records); RINEX 3.04 tables A1
 // (header) and A3 (data records); RINEX 4.00 keeps the 3.04 observation data layout.
 #include <algorithm>
+#include <cassert>
 #include <cctype>
 #include <cmath>
 #include <cstdint>
@@ -1716,9 +1717,17 @@ class ObsReader {
 
 }  // namespace
 
+std::string RinexObsReadOptions::Validate() const {
+  if (!(max_errors >= 1)) {
+    return "RinexObsReadOptions::max_errors = " + std::to_string(max_errors) + ", must be >= 1";
+  }
+  return "";
+}
+
 Parsed<ObsData> ReadRinexObs(std::string_view text,
                              const std::string& name,
                              const RinexObsReadOptions& options) {
+  assert(options.Validate().empty());
   return ObsReader(text, name, options).Run();
 }
 

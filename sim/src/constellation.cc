@@ -1,7 +1,10 @@
 #include "canyon/sim/constellation.h"
 
+#include <cassert>
 #include <cmath>
 #include <random>
+#include <string>
+#include <utility>
 
 #include <Eigen/Geometry>
 
@@ -70,9 +73,32 @@ double EarthRateOf(Constellation c) {
 
 }  // namespace
 
+std::string SyntheticNavOptions::Validate() const {
+  const auto n = [](double v) { return std::to_string(v); };
+  if (!(validity_span_s > 0.0 && validity_span_s <= 86400.0)) {
+    return "SyntheticNavOptions::validity_span_s = " + n(validity_span_s) +
+           ", must be in (0, 86400]";
+  }
+  if (!(end >= toe)) {
+    return "SyntheticNavOptions::end = " + gnss::FormatCivil(gnss::CivilFromGpsTime(end), 0) +
+           " GPST, must not be before toe = " +
+           gnss::FormatCivil(gnss::CivilFromGpsTime(toe), 0) + " GPST";
+  }
+  for (const auto& [name, v] : {std::pair{"clock_bias_sigma_s", clock_bias_sigma_s},
+                                {"clock_drift_sigma", clock_drift_sigma},
+                                {"group_delay_sigma_s", group_delay_sigma_s},
+                                {"accuracy_m", accuracy_m}}) {
+    if (!(v >= 0.0 && std::isfinite(v))) {
+      return std::string("SyntheticNavOptions::") + name + " = " + n(v) + ", must be >= 0";
+    }
+  }
+  return "";
+}
+
 void AddWalkerEphemerides(const WalkerPattern& p,
                           const SyntheticNavOptions& o,
                           gnss::NavData& nav) {
+  assert(o.Validate().empty());
   std::mt19937_64 rng(o.seed * 7919 + static_cast<std::uint64_t>(gnss::Index(p.constellation)));
   const auto normal = [](std::mt19937_64& r) { return BitStableStandardNormal(r); };
   const int per_plane = p.num_satellites / p.num_planes;
@@ -173,6 +199,7 @@ int GlonassChannelOfSlot(int slot) {
 }
 
 void AddGlonassEphemerides(const SyntheticNavOptions& o, gnss::NavData& nav) {
+  assert(o.Validate().empty());
   std::mt19937_64 rng(o.seed * 7919 + 101);
   const auto normal = [](std::mt19937_64& r) { return BitStableStandardNormal(r); };
   constexpr double kSemiMajorAxis_m = 25510.0e3;
@@ -225,6 +252,7 @@ void AddGlonassEphemerides(const SyntheticNavOptions& o, gnss::NavData& nav) {
 }
 
 void AddBeidouGeoIgsoEphemerides(const SyntheticNavOptions& o, gnss::NavData& nav) {
+  assert(o.Validate().empty());
   std::mt19937_64 rng(o.seed * 7919 + 303);
   const auto normal = [](std::mt19937_64& r) { return BitStableStandardNormal(r); };
   // Geosynchronous radius: mean motion equal to the BeiDou Earth rate.

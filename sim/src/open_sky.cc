@@ -1,7 +1,9 @@
 #include "canyon/sim/open_sky.h"
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
+#include <string>
 
 #include "canyon/gnss/atmosphere.h"
 #include "canyon/gnss/constants.h"
@@ -64,12 +66,35 @@ gnss::ObsHeader OpenSkyHeader(const SimulatedReceiver& rx, const gnss::NavData& 
   return h;
 }
 
+std::string OpenSkyOptions::Validate() const {
+  const auto n = [](double v) { return std::to_string(v); };
+  if (!(elevation_cutoff_rad >= 0.0 && elevation_cutoff_rad < 0.5 * gnss::kPi)) {
+    return "OpenSkyOptions::elevation_cutoff_rad = " + n(elevation_cutoff_rad) +
+           ", must be in [0, pi/2)";
+  }
+  if (!(pseudorange_sigma_m >= 0.0 && std::isfinite(pseudorange_sigma_m))) {
+    return "OpenSkyOptions::pseudorange_sigma_m = " + n(pseudorange_sigma_m) + ", must be >= 0";
+  }
+  if (!(iono_truth_scale >= 0.0 && std::isfinite(iono_truth_scale))) {
+    return "OpenSkyOptions::iono_truth_scale = " + n(iono_truth_scale) + ", must be >= 0";
+  }
+  if (!(tropo_truth_relative_humidity >= 0.0 && tropo_truth_relative_humidity <= 1.0)) {
+    return "OpenSkyOptions::tropo_truth_relative_humidity = " + n(tropo_truth_relative_humidity) +
+           ", must be in [0, 1]";
+  }
+  if (!(cn0_zenith_dbhz > 0.0 && cn0_zenith_dbhz < 100.0)) {
+    return "OpenSkyOptions::cn0_zenith_dbhz = " + n(cn0_zenith_dbhz) + ", must be in (0, 100)";
+  }
+  return "";
+}
+
 gnss::ObsEpoch SimulateOpenSkyEpoch(const SimulatedReceiver& rx,
                                     const gnss::NavData& nav,
                                     const GpsTime& rx_time,
                                     const GpsTime& t0,
                                     const OpenSkyOptions& options,
                                     std::mt19937_64& rng) {
+  assert(options.Validate().empty());
   const auto normal = [](std::mt19937_64& r) { return BitStableStandardNormal(r); };
   const double elapsed_s = rx_time - t0;
   const double rx_clock_s = rx.clock.bias_s + rx.clock.drift_s_per_s * elapsed_s;

@@ -56,6 +56,25 @@ TEST(AidedMethod, NamesRoundTrip) {
   EXPECT_EQ(o.Validate(), "");
   o.sdm.grid.radius_m = -1.0;
   EXPECT_EQ(o.Validate(), "ShadowMatchingOptions::grid.radius_m = -1, must be >= 0");
+  o = AidedOptions();
+  o.sdm_memory_s = -3.0;
+  EXPECT_EQ(o.Validate(), "AidedOptions::sdm_memory_s = -3.000000, must be >= 0");
+}
+
+// The integrity check's options, on their own and through AidedOptions.
+TEST(IntegrityOptions, ValidateNamesTheMemberAndItsValue) {
+  EXPECT_EQ(IntegrityOptions{}.Validate(), "");
+  IntegrityOptions i;
+  i.k_h = 0.0;
+  EXPECT_EQ(i.Validate(), "IntegrityOptions::k_h = 0.000000, must be > 0");
+  i = IntegrityOptions();
+  i.min_protection_m = -1.0;
+  EXPECT_EQ(i.Validate(), "IntegrityOptions::min_protection_m = -1.000000, must be >= 0");
+  i.min_protection_m = std::nan("");
+  EXPECT_EQ(i.Validate(), "IntegrityOptions::min_protection_m = nan, must be >= 0");
+  AidedOptions o;
+  o.integrity = i;
+  EXPECT_EQ(o.Validate(), i.Validate());
 }
 
 // Across the street the shadows tell where the receiver is; the NLOS-biased SPP fix does not.

@@ -3,12 +3,15 @@
 // noisy simulated receivers (the five receivers of scenarios/files/five-receivers.yaml, and a
 // 20 x 20 grid by rank correlation); closed forms under an open sky and inside a building; the
 // look-up; the CSV read back; located errors.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -686,6 +689,31 @@ ErrorMap SmallMap() {
               ErrorMapPoint{},
               ErrorMapPoint{PointState::kFix, 40.5, ErrorClass::kBad, 5.0, 4.0, 1, 2}};
   return m;
+}
+
+// The PNG's options: each invalid member named with its value, returned by WriteErrorMapPng
+// before it writes anything; valid options give the file.
+TEST(ErrorMapPng, OptionsNameTheInvalidMemberAndNothingIsWritten) {
+  EXPECT_EQ(ErrorMapPngOptions{}.Validate(), "");
+  ErrorMapPngOptions o;
+  o.cell_px = -1;
+  EXPECT_EQ(o.Validate(), "ErrorMapPngOptions::cell_px = -1, must be in [0, 1000]");
+  o = ErrorMapPngOptions();
+  o.max_map_px = 8;
+  EXPECT_EQ(o.Validate(), "ErrorMapPngOptions::max_map_px = 8, must be in [16, 20000]");
+  o = ErrorMapPngOptions();
+  o.max_error_m = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(o.Validate(),
+            "ErrorMapPngOptions::max_error_m = nan, must be >= 0 (0: twice the bad threshold)");
+  const fs::path dir =
+      fs::temp_directory_path() / ("canyon-test-errormap-png-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string path = (dir / "map.png").string();
+  EXPECT_EQ(WriteErrorMapPng(SmallMap(), nullptr, path, o), o.Validate());
+  EXPECT_FALSE(fs::exists(path));
+  EXPECT_EQ(WriteErrorMapPng(SmallMap(), nullptr, path, ErrorMapPngOptions{}), "");
+  EXPECT_TRUE(fs::exists(path));
+  fs::remove_all(dir);
 }
 
 TEST(ErrorMapCsv, RoundTripsAndReportsEveryBadLine) {

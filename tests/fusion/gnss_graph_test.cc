@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "canyon/fusion/sdm_graph.h"
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/sim/constellation.h"
@@ -263,6 +264,17 @@ TEST(FgoOptions, Validate) {
   EXPECT_EQ(FgoModeFromString("batch"), FgoMode::kBatch);
   EXPECT_EQ(FgoModeFromString("x"), std::nullopt);
   EXPECT_EQ(RobustLossFromString(ToString(RobustLoss::kHuber)), RobustLoss::kHuber);
+}
+
+// sdm-fgo's options pass on the integrity check's message and name their own member's value.
+TEST(SdmFgoOptions, Validate) {
+  SdmFgoOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.integrity.k_h = -1.0;
+  EXPECT_EQ(o.Validate(), "IntegrityOptions::k_h = -1.000000, must be > 0");
+  o = SdmFgoOptions();
+  o.min_position_sigma_m = 0.0;
+  EXPECT_EQ(o.Validate(), "SdmFgoOptions::min_position_sigma_m = 0.000000, must be > 0");
 }
 
 }  // namespace

@@ -149,6 +149,13 @@ TEST(DoubleDifferenceOptions, ValidateNamesTheMember) {
   EXPECT_FALSE(DdReferenceChoiceFromString("highest").has_value());
 }
 
+TEST(DoubleDifferenceOptions, BatchOptionsPassTheRoverSppMessageOn) {
+  DdBatchOptions o;
+  EXPECT_EQ(o.Validate(), "");
+  o.rover_spp.snr_mask_dbhz = -1.0;
+  EXPECT_EQ(o.Validate(), "SppOptions::snr_mask_dbhz = -1.000000, must be in [0, 100)");
+}
+
 TEST_F(DoubleDifferenceSimulated, ZeroBaselineGivesZero) {
   // Identical observations (noise included) at both receivers: every DD is 0, so is the
   // baseline, whatever the a-priori position.

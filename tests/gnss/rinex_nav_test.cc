@@ -610,6 +610,13 @@ TEST(RinexNavBadFiles, MaxErrorsStopsReading) {
             "m.rnx:26: too many errors (max_errors = 2), stopped reading");
 }
 
+TEST(RinexNavBadFiles, OptionsNameTheInvalidMember) {
+  EXPECT_EQ(RinexNavReadOptions{}.Validate(), "");
+  RinexNavReadOptions o;
+  o.max_errors = -5;
+  EXPECT_EQ(o.Validate(), "RinexNavReadOptions::max_errors = -5, must be >= 1");
+}
+
 TEST(RinexNavBadFiles, FileErrorsCarryThePath) {
   const std::string path = TestDataPath("rinex/bad_nav/bad_number.20n");
   const Parsed<NavData> parsed = ReadRinexNavFile(path);

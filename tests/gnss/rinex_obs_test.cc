@@ -626,6 +626,15 @@ TEST(RinexObsRead, MaxErrorsCapsTheListAndSaysHowManyMore) {
   EXPECT_EQ(parsed.value.epochs.size(), 5u);  // still read to the end
 }
 
+TEST(RinexObsRead, OptionsNameTheInvalidMember) {
+  EXPECT_EQ(RinexObsReadOptions{}.Validate(), "");
+  RinexObsReadOptions o;
+  o.max_errors = 0;
+  EXPECT_EQ(o.Validate(), "RinexObsReadOptions::max_errors = 0, must be >= 1");
+  o.max_errors = 1;
+  EXPECT_EQ(o.Validate(), "");
+}
+
 TEST(RinexObsRead, UnknownFileReportsItsPath) {
   const Parsed<ObsData> parsed = ReadRinexObsFile("/nonexistent/rover.obs");
   ASSERT_EQ(parsed.errors.size(), 1u);

@@ -167,5 +167,28 @@ TEST_F(SyntheticNav, FourConstellationSppReturnsTheTruth) {
   }
 }
 
+// The synthesizer's options name the invalid member with its value (the CLI's `canyon ephemeris
+// synth` checks them before synthesizing).
+TEST(SyntheticNavOptions, ValidateNamesTheMemberAndItsValue) {
+  SyntheticNavOptions o;
+  o.toe = gnss::GpsTimeFromCivil(gnss::CivilTime{2020, 6, 3, 3, 0, 0});
+  o.end = o.toe + 3600.0;
+  EXPECT_EQ(o.Validate(), "");
+  SyntheticNavOptions bad = o;
+  bad.validity_span_s = 0.0;
+  EXPECT_EQ(bad.Validate(), "SyntheticNavOptions::validity_span_s = 0.000000, must be in (0, 86400]");
+  bad = o;
+  bad.end = o.toe - 1.0;
+  EXPECT_EQ(bad.Validate(),
+            "SyntheticNavOptions::end = 2020/06/03 02:59:59 GPST, must not be before toe = "
+            "2020/06/03 03:00:00 GPST");
+  bad = o;
+  bad.clock_drift_sigma = -1e-11;
+  EXPECT_EQ(bad.Validate(), "SyntheticNavOptions::clock_drift_sigma = -0.000000, must be >= 0");
+  bad = o;
+  bad.accuracy_m = std::nan("");
+  EXPECT_EQ(bad.Validate(), "SyntheticNavOptions::accuracy_m = nan, must be >= 0");
+}
+
 }  // namespace
 }  // namespace canyon::sim

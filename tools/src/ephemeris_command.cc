@@ -39,6 +39,10 @@ int RunSynth(const SynthArgs& a) {
   options.toe = *start;
   options.end = *start + a.hours * 3600.0;
   options.seed = a.seed;
+  if (const std::string e = options.Validate(); !e.empty()) {
+    std::cerr << "canyon ephemeris synth: " << e << '\n';
+    return kExitUsage;
+  }
   const gnss::NavData nav = sim::SynthesizeNavData(*systems, options);
   if (const std::string err = gnss::WriteRinexNavFile(nav, a.out); !err.empty()) {
     std::cerr << "error: " << err << '\n';

@@ -43,6 +43,9 @@ struct IntegrityOptions {
   // matching, so that the corrections it exists for (a fix 20-40 m off in a canyon, with
   // residuals consistent enough to give a small level) pass and blow-ups do not.
   double min_protection_m = 40.0;
+
+  // "" or the first invalid member with its value.
+  std::string Validate() const;
 };
 
 struct AidedOptions {

@@ -56,12 +56,17 @@ struct ErrorMapPngOptions {
   // threshold (30 m for the paper's classes).
   double max_error_m = 0.0;
   std::string title;  // drawn above the map when not empty
+
+  // "" or the first invalid member with its value ("ErrorMapPngOptions::cell_px = -1, must be
+  // in [0, 1000]").
+  std::string Validate() const;
 };
 
 // Writes the heat map (turbo colour map of error_m, north up; no-fix points black, points inside
 // buildings grey), the footprints of `mesh`'s buildings (its upward-facing triangles projected,
 // when mesh is not null; it must be in the map's ENU frame), and a colour bar in metres with the
-// class thresholds marked. Returns "" or why the file could not be written.
+// class thresholds marked. Returns "" or why the file could not be written (or, first, what is
+// invalid in `options`).
 std::string WriteErrorMapPng(const ErrorMap& map,
                              const citymodels::CityMesh* mesh,
                              const std::string& path,

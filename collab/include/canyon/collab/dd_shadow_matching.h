@@ -49,6 +49,7 @@
 #include <cstdint>
 #include <set>
 #include <span>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -77,6 +78,10 @@ struct DdMatchOptions {
   double helper_consistency_m = 15.0;  // largest |d_k - median| between two helpers (m)
   int max_inconsistent_per_pair = 2;   // more: one of the two helpers is dropped
   gnss::EphemerisSelectionOptions ephemeris;
+
+  // "" or the first invalid member with its value ("DdMatchOptions::sigma_m = -1.000, must be
+  // > 0").
+  std::string Validate() const;
 };
 
 // One receiver's code measurements at one epoch.

@@ -241,11 +241,14 @@ struct DdBatchOptions {
   // The rover's a-priori position of each epoch is its SPP solution; when SPP fails, the
   // previous DD solution, else the rover header's approximate position.
   SppOptions rover_spp;
+
+  // "" or the first invalid member (rover_spp's message).
+  std::string Validate() const;
 };
 
 // Pairs every rover observation epoch (flags 0 and 1) with the base epoch nearest in time
 // (within DdOptions::max_epoch_offset_s) and solves it; one solution per rover epoch, kNoBaseEpoch
-// for those without a partner.
+// for those without a partner. `batch` must be valid (assert).
 std::vector<DdSolution> SolveDoubleDifferenceObservations(const DoubleDifferenceSolver& solver,
                                                           const DdBatchOptions& batch,
                                                           const ObsData& rover_obs,

@@ -17,8 +17,12 @@ struct RinexNavReadOptions {
   // Repaired deviations from the format (docs/rinex.md, "Deviations") are warnings; with
   // `strict` each is an error with the same text.
   bool strict = false;
+
+  // "" or "RinexNavReadOptions::max_errors = 0, must be >= 1".
+  std::string Validate() const;
 };
 
+// Options must be valid (assert).
 Parsed<NavData> ReadRinexNavFile(const std::string& path, const RinexNavReadOptions& options = {});
 // Several files merged into one NavData (errors and warnings of every file collected).
 Parsed<NavData> ReadRinexNavFiles(const std::vector<std::string>& paths,

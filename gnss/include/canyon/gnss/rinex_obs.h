@@ -20,6 +20,10 @@ struct RinexObsReadOptions {
   // Repaired deviations from the format (docs/rinex.md, "Deviations") are warnings; with
   // `strict` each is an error with the same text.
   bool strict = false;
+
+  // "" or "RinexObsReadOptions::max_errors = 0, must be >= 1" (every failed read names at least
+  // one located error).
+  std::string Validate() const;
 };
 
 // The RINEX 3 code a RINEX 2 observation type ("C1", "P2", "L5", ...) of constellation `c` is read
@@ -29,7 +33,8 @@ struct RinexObsReadOptions {
 std::optional<ObsCode> ObsCodeFromRinex2(Constellation c, std::string_view rinex2_type);
 
 // Reads a whole file. On any problem `errors` says where and what; `value` keeps what was read;
-// `warnings` lists the deviations repaired (docs/rinex.md, "Deviations").
+// `warnings` lists the deviations repaired (docs/rinex.md, "Deviations"). Options must be valid
+// (assert).
 Parsed<ObsData> ReadRinexObsFile(const std::string& path, const RinexObsReadOptions& options = {});
 // The same on text already in memory; `name` is used as the file in diagnostics.
 Parsed<ObsData> ReadRinexObs(std::string_view text,

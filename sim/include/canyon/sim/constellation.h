@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/ephemeris.h"
@@ -39,6 +40,9 @@ struct SyntheticNavOptions {
   double clock_drift_sigma = 1e-11;
   double group_delay_sigma_s = 3e-9;
   double accuracy_m = 2.0;  // broadcast URA
+
+  // "" or the first invalid member with its value.
+  std::string Validate() const;
 };
 
 // Broadcast ephemerides of a Walker pattern, one per satellite per validity span from

@@ -31,6 +31,9 @@ struct OpenSkyOptions {
   double tropo_truth_relative_humidity = 0.5;  // the model assumes 0.7
   bool noise = true;
   double cn0_zenith_dbhz = 45.6;  // GNSS-RUMS M8T curve at 90 deg (DESIGN.md)
+
+  // "" or the first invalid member with its value.
+  std::string Validate() const;
 };
 
 struct SimulatedReceiver {
@@ -44,7 +47,8 @@ gnss::ObsHeader OpenSkyHeader(const SimulatedReceiver& rx, const gnss::NavData& 
 
 // One epoch at the receiver time tag rx_time (true time = rx_time - receiver clock bias).
 // The emission time of each signal is solved from the true geometry, including the Earth's
-// rotation during the flight, so SPP of noise-free data returns rx_pos_ecef exactly.
+// rotation during the flight, so SPP of noise-free data returns rx_pos_ecef exactly. Options
+// must be valid (assert).
 gnss::ObsEpoch SimulateOpenSkyEpoch(const SimulatedReceiver& rx,
                                     const gnss::NavData& nav,
                                     const gnss::GpsTime& rx_time,
