@@ -30,6 +30,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/clutter.h"
@@ -157,13 +158,6 @@ std::vector<double> BandEdgesRad() {
   return e;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 struct Loaded {
   gnss::ObsData obs;
   gnss::NavData nav;
@@ -281,7 +275,7 @@ Comparison Compare(const std::string& what, const FileView& real, const FileView
     };
     take(real, r);
     take(sim, s);
-    const double mr = Median(r), ms = Median(s);
+    const double mr = gnss::Median(r), ms = gnss::Median(s);
     std::printf("| %g-%g deg | %zu / %zu | %.1f / %.1f | %+.1f |\n", kBandEdgesDeg[b],
                 std::min(90.0, kBandEdgesDeg[b + 1]), r.size(), s.size(), mr, ms, ms - mr);
     if (r.size() >= 100 && s.size() >= 100) {
@@ -296,8 +290,8 @@ Comparison Compare(const std::string& what, const FileView& real, const FileView
   };
   c.tracked_real = tracked(real);
   c.tracked_sim = tracked(sim);
-  c.wls_real_m = Median(real.wls_fde_h_m);
-  c.wls_sim_m = Median(sim.wls_fde_h_m);
+  c.wls_real_m = gnss::Median(real.wls_fde_h_m);
+  c.wls_sim_m = gnss::Median(sim.wls_fde_h_m);
   std::printf("%s: tracked per epoch real %.1f, canyon %.1f (%+.0f %%); bands within 3 dB: %d of "
               "%d; wls-fde horizontal median real %.2f m, canyon %.2f m\n",
               what.c_str(), c.tracked_real, c.tracked_sim,
