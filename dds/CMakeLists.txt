@@ -1,6 +1,7 @@
 # canyon_dds: the DDS types (dds/idl, compiled by fastddsgen at build time into the build tree),
 # their QoS, the transports (dds/profiles), and the conversions to and from the library types.
-# The only user of Fast DDS (DESIGN.md); it converts to collab's types, so it links collab.
+# The only user of Fast DDS (DESIGN.md). Solutions come as the method vocabulary's fixes
+# (canyon::methods): the transport needs no solver (docs/decisions/0011).
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(CANYON_FASTDDSGEN fastddsgen REQUIRED)
@@ -46,7 +47,7 @@ add_library(canyon::dds ALIAS canyon_dds)
 target_include_directories(canyon_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(canyon_dds SYSTEM PUBLIC ${CANYON_DDS_GENERATED_ROOT})
-target_link_libraries(canyon_dds PUBLIC canyon::collab fastrtps fastcdr)
+target_link_libraries(canyon_dds PUBLIC canyon::gnss canyon::methods fastrtps fastcdr)
 # Where the shipped XML profiles are (dds/profiles), for programs and tests that load them.
 target_compile_definitions(canyon_dds PUBLIC
   CANYON_DDS_PROFILES_DIR="${CMAKE_CURRENT_SOURCE_DIR}/profiles")

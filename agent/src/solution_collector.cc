@@ -9,10 +9,9 @@
 namespace canyon::agent {
 
 std::optional<std::size_t> MethodIndex(std::string_view method) {
-  for (std::size_t i = 0; i < kNumMethods; ++i) {
-    if (dds::kSolutionMethods[i] == method) return i;
-  }
-  return std::nullopt;
+  const std::optional<methods::Method> m = methods::MethodFromString(method);
+  if (!m) return std::nullopt;
+  return methods::Index(*m);
 }
 
 std::unique_ptr<SolutionCollector> SolutionCollector::Open(
@@ -23,7 +22,7 @@ std::unique_ptr<SolutionCollector> SolutionCollector::Open(
   std::unique_ptr<SolutionCollector> c(new SolutionCollector());
   c->agent_id_ = agent_id;
   for (std::size_t i = 0; i < kNumMethods; ++i) {
-    const std::string method(dds::kSolutionMethods[i]);
+    const std::string method(methods::kMethodTable[i].name);
     File& f = c->files_[i];
     f.path = (std::filesystem::path(dir) / (agent_id + "-" + method + ".pos")).string();
     f.out.open(f.path, std::ios::binary | std::ios::trunc);

@@ -394,15 +394,6 @@ std::vector<gnss::CodeMeasurement> CodeMeasurementsFromMessage(
   return out;
 }
 
-collab::ReceiverEpochInput ReceiverEpochInputFromMessage(
-    const msg::RawEpoch& epoch, const gnss::SignalPreferences& preferences) {
-  collab::ReceiverEpochInput in;
-  in.id = epoch.agent_id().to_string();
-  in.rx_time = FromMessage(epoch.rx_time());
-  in.measurements = CodeMeasurementsFromMessage(epoch, preferences);
-  return in;
-}
-
 // ---- Navigation data -----------------------------------------------------------------------
 
 Result<msg::NavData> ToNavMessage(std::string_view source_id, const gnss::NavData& nav) {
@@ -498,97 +489,56 @@ gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, do
 
 // ---- Solutions -----------------------------------------------------------------------------
 
-Result<msg::MethodSolution> ToMethodSolution(const collab::ReceiverEpochResult& result,
-                                             std::string_view method) {
+Result<msg::MethodSolution> ToMethodSolution(const methods::MethodFix& fix) {
   Result<msg::MethodSolution> out;
-  const gnss::SppSolution& wls_fde = result.aided.initial;
-  const gnss::SppSolution* spp = &wls_fde;
-  std::optional<Eigen::Vector3d> pos;
-  const collab::CollabSolution* cp = nullptr;
-  std::vector<gnss::SatId> excluded;
-  if (method == "ls") {
-    spp = &result.ls;
-  } else if (method == "wls-fde") {
-  } else if (method == "sdm-ne-wls") {
-    spp = &result.aided.solution;
-    excluded = result.aided.excluded_nlos;
-  } else if (method == "sdm") {
-    pos = result.sdm_pos_ecef;
-  } else if (method == "fgo" || method == "sdm-fgo") {
-    // A receiver without a factor graph: no position, the status of an empty solution.
-    static const gnss::SppSolution kNone;
-    const gnss::SppSolution* graph = method == "fgo" ? result.fgo() : result.sdm_fgo();
-    spp = graph != nullptr ? graph : &kNone;
-  } else if (method == "cp-dd2cc") {
-    cp = &result.cp_dd2cc;
-  } else if (method == "cp-3dma") {
-    cp = &result.cp_3dma;
-  } else {
-    out.error = "method '" + std::string(method) +
-                "': expected ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc or cp-3dma";
-    return out;
+  const gnss::SppSolution& s = fix.solution;
+  if (s.used.size() > kSatelliteListCapacity) {
+    out.error = CountError(s.used.size(), "used satellites", kSatelliteListCapacity);
+  } else if (s.excluded.size() > kSatelliteListCapacity) {
+    out.error = CountError(s.excluded.size(), "excluded satellites", kSatelliteListCapacity);
   }
-  const bool own_position = method == "ls" || method == "wls-fde" || method == "sdm-ne-wls" ||
-                            method == "fgo" || method == "sdm-fgo";
-  if (own_position && gnss::HasPosition(spp->status)) pos = spp->rx_pos_ecef;
-  if (cp != nullptr && cp->status != collab::CollabStatus::kNoFix) pos = cp->pos_ecef;
-  excluded.insert(excluded.begin(), spp->excluded.begin(), spp->excluded.end());
-
-  if (spp->used.size() > kSatelliteListCapacity) {
-    out.error = CountError(spp->used.size(), "used satellites", kSatelliteListCapacity);
-  } else if (excluded.size() > kSatelliteListCapacity) {
-    out.error = CountError(excluded.size(), "excluded satellites", kSatelliteListCapacity);
+  for (const std::string& h : fix.helpers) {
+    if (h.size() > kIdCapacity) out.error = LengthError("helper id", h.size(), kIdCapacity);
   }
-  std::vector<std::string> helpers;
-  if (cp != nullptr) {
-    for (const collab::HelperContribution& h : cp->helpers) {
-      if (!h.used) continue;
-      if (h.helper_id.size() > kIdCapacity) {
-        out.error = LengthError("helper id", h.helper_id.size(), kIdCapacity);
-      }
-      helpers.push_back(h.helper_id);
-    }
-    if (helpers.size() > kHelperCapacity) {
-      out.error = CountError(helpers.size(), "helpers", kHelperCapacity);
-    }
+  if (fix.helpers.size() > kHelperCapacity) {
+    out.error = CountError(fix.helpers.size(), "helpers", kHelperCapacity);
   }
   if (!out.ok()) return out;
 
   msg::MethodSolution& m = out.value;
-  m.method(std::string(method));
-  // A position borrowed by a method whose own SPP had none is reported as converged, as canyon
-  // run writes it (tools/src/run_command.cc, WithPosition).
-  const gnss::SppStatus status =
-      pos && !gnss::HasPosition(spp->status) ? gnss::SppStatus::kConverged : spp->status;
-  m.spp_status(std::string(gnss::ToString(status)));
-  if (cp != nullptr) m.collab_status(std::string(collab::ToString(cp->status)));
-  m.has_position(pos.has_value());
-  if (pos) m.pos_ecef_m(ToArray(*pos));
-  m.pos_cov_ecef_m2(RowMajor(spp->pos_cov_ecef));
-  for (const gnss::SatId& s : spp->used) m.used().push_back(ToMessage(s));
-  for (const gnss::SatId& s : excluded) m.excluded().push_back(ToMessage(s));
-  for (const std::string& h : helpers) m.helpers().push_back(h);
+  m.method(std::string(methods::ToString(fix.method)));
+  m.spp_status(std::string(gnss::ToString(s.status)));
+  m.collab_status(fix.collab_status);
+  m.has_position(fix.has_position);
+  if (fix.has_position) m.pos_ecef_m(ToArray(s.rx_pos_ecef));
+  m.pos_cov_ecef_m2(RowMajor(s.pos_cov_ecef));
+  for (const gnss::SatId& sat : s.used) m.used().push_back(ToMessage(sat));
+  for (const gnss::SatId& sat : s.excluded) m.excluded().push_back(ToMessage(sat));
+  for (const std::string& h : fix.helpers) m.helpers().push_back(h);
   return out;
 }
 
-Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result) {
+Result<msg::Solution> ToSolutionMessage(const methods::ReceiverFixes& fixes) {
   Result<msg::Solution> out;
-  if (result.id.size() > kIdCapacity) {
-    out.error = LengthError("agent_id", result.id.size(), kIdCapacity);
+  if (fixes.id.size() > kIdCapacity) {
+    out.error = LengthError("agent_id", fixes.id.size(), kIdCapacity);
     return out;
   }
-  static_assert(std::size(kSolutionMethods) <= kMethodSolutionCapacity);
+  if (fixes.fixes.size() > kMethodSolutionCapacity) {
+    out.error = CountError(fixes.fixes.size(), "methods", kMethodSolutionCapacity);
+    return out;
+  }
   msg::Solution& m = out.value;
-  m.agent_id(result.id);
-  m.rx_time(ToMessage(result.rx_time));
-  m.predicted_class(static_cast<std::uint8_t>(result.predicted_class));
-  m.has_predicted_error(std::isfinite(result.predicted_error_m));
-  m.predicted_error_m(std::isfinite(result.predicted_error_m) ? result.predicted_error_m : 0.0);
-  m.methods().reserve(std::size(kSolutionMethods));
-  for (const std::string_view method : kSolutionMethods) {
-    Result<msg::MethodSolution> one = ToMethodSolution(result, method);
+  m.agent_id(fixes.id);
+  m.rx_time(ToMessage(fixes.rx_time));
+  m.predicted_class(fixes.predicted_class);
+  m.has_predicted_error(fixes.predicted_error_m.has_value());
+  m.predicted_error_m(fixes.predicted_error_m.value_or(0.0));
+  m.methods().reserve(fixes.fixes.size());
+  for (const methods::MethodFix& fix : fixes.fixes) {
+    Result<msg::MethodSolution> one = ToMethodSolution(fix);
     if (!one.ok()) {
-      out.error = std::string(method) + ": " + one.error;
+      out.error = std::string(methods::ToString(fix.method)) + ": " + one.error;
       return out;
     }
     m.methods().push_back(std::move(one.value));
@@ -621,10 +571,9 @@ std::vector<AgentSolution> SolutionsFromMessage(const msg::Solution& message) {
     for (const msg::SatelliteId& id : m.used()) s.used.push_back(FromMessage(id));
     for (const msg::SatelliteId& id : m.excluded()) s.excluded.push_back(FromMessage(id));
     a.collab_status = m.collab_status().to_string();
-    a.predicted_class =
-        message.predicted_class() <= static_cast<std::uint8_t>(aiding::ErrorClass::kBad)
-            ? static_cast<aiding::ErrorClass>(message.predicted_class())
-            : aiding::ErrorClass::kBad;
+    a.predicted_class = message.predicted_class() <= msg::ERROR_CLASS_BAD
+                            ? message.predicted_class()
+                            : msg::ERROR_CLASS_BAD;
     if (message.has_predicted_error()) a.predicted_error_m = message.predicted_error_m();
     for (const auto& h : m.helpers()) a.helpers.push_back(h.to_string());
   }

@@ -21,6 +21,7 @@
 #include <utility>
 
 #include "canyon/aiding/errormap.h"
+#include "canyon/collab/method_fix.h"
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/time.h"
@@ -394,7 +395,9 @@ std::size_t LiveServer::State::TakeRaw() {
       continue;
     }
     Arrival a;
-    a.input = dds::ReceiverEpochInputFromMessage(s.data, options.preferences);
+    a.input.id = s.data.agent_id().to_string();
+    a.input.rx_time = dds::FromMessage(s.data.rx_time());
+    a.input.measurements = dds::CodeMeasurementsFromMessage(s.data, options.preferences);
     a.arrival_s = now_s;
     a.source_time_s = s.source_time_s;
     // Fast DDS stamps samples on reception; the time they were taken stands in if it did not.
@@ -544,7 +547,7 @@ void LiveServer::State::PublishAgent(const collab::ReceiverEpochResult& r,
   std::snprintf(buf, sizeof buf, ",%d,%.3f,", r.rx_time.Week(), r.rx_time.Tow_s());
   const std::string head = std::string(r.id.c_str()) + buf;
   const std::string_view release_name = ToString(release);
-  const dds::Result<msg::Solution> m = dds::ToSolutionMessage(r);
+  const dds::Result<msg::Solution> m = dds::ToSolutionMessage(collab::FixesOf(r));
   std::string error = m.error;
   if (error.empty()) error = solution_writer->Write(m.value);
   const double written_s = UtcNow_s();

@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include "../dds/dds_test_support.h"
+#include "canyon/methods/method.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
 
@@ -115,7 +116,7 @@ class StandInServer {
     msg::Solution s;
     s.agent_id(agent);
     s.rx_time(t);
-    for (const std::string_view method : dds::kSolutionMethods) {
+    for (const std::string_view method : methods::kMethodNames) {
       msg::MethodSolution m;
       m.method(std::string(method));
       m.spp_status("converged");
@@ -208,7 +209,7 @@ TEST(AgentTest, PublishesNavThenPacedEpochsAndWritesItsSolutions) {
   EXPECT_EQ(c.written, static_cast<std::size_t>(kEpochs) * kNumMethods);
   EXPECT_EQ(c.other_agents, 0u);
   EXPECT_EQ(agent->CloseFiles(), "");
-  for (const std::string_view m : dds::kSolutionMethods) {
+  for (const std::string_view m : methods::kMethodNames) {
     const auto pos = gnss::ReadPosFile((dir / ("RX1-" + std::string(m) + ".pos")).string());
     ASSERT_TRUE(pos.ok());
     EXPECT_EQ(pos.value.records.size(), static_cast<std::size_t>(kEpochs)) << m;

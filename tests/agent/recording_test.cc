@@ -69,10 +69,7 @@ TEST(BuildAgentMessagesTest, ObservationEpochsInOrderWithWhatRunWouldTake) {
     EXPECT_EQ(e.receiver_model(), "test receiver");
     EXPECT_EQ(dds::FromMessage(e.rx_time()), observed[k]->time);
     EXPECT_EQ(m.value.times[k], observed[k]->time);
-    const collab::ReceiverEpochInput in = dds::ReceiverEpochInputFromMessage(e, prefs);
-    EXPECT_EQ(in.id, "RX7");
-    EXPECT_EQ(in.rx_time, observed[k]->time);
-    ExpectSameMeasurements(in.measurements,
+    ExpectSameMeasurements(dds::CodeMeasurementsFromMessage(e, prefs),
                            gnss::ExtractCodeMeasurements(r.obs.header, *observed[k], prefs));
   }
   EXPECT_EQ(m.value.nav_note, "whole");

@@ -57,7 +57,7 @@ msg::Solution Solution(const std::string& agent,
                        int k,
                        std::vector<msg::MethodSolution> methods = {}) {
   if (methods.empty()) {
-    for (const std::string_view m : dds::kSolutionMethods) methods.push_back(Method(std::string(m), k));
+    for (const std::string_view m : methods::kMethodNames) methods.push_back(Method(std::string(m), k));
   }
   msg::Solution s;
   s.agent_id(agent);
@@ -100,7 +100,7 @@ TEST(SolutionCollectorTest, WritesItsOwnValidSolutionsPerMethodAndCountsTheRest)
   for (std::size_t m = 0; m < kNumMethods; ++m) {
     const std::string path = c->path(m);
     EXPECT_EQ(fs::path(path).filename().string(),
-              "RX2-" + std::string(dds::kSolutionMethods[m]) + ".pos");
+              "RX2-" + std::string(methods::kMethodNames[m]) + ".pos");
     const auto pos = gnss::ReadPosFile(path);
     ASSERT_TRUE(pos.ok()) << pos.errors.front().ToString();
     ASSERT_EQ(pos.value.records.size(), 3u) << path;
@@ -112,7 +112,7 @@ TEST(SolutionCollectorTest, WritesItsOwnValidSolutionsPerMethodAndCountsTheRest)
     bool has_method_line = false;
     for (const std::string& line : pos.value.comments) {
       has_method_line =
-          has_method_line || line == "method    : " + std::string(dds::kSolutionMethods[m]);
+          has_method_line || line == "method    : " + std::string(methods::kMethodNames[m]);
     }
     EXPECT_TRUE(has_method_line);
   }

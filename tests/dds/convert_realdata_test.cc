@@ -64,19 +64,20 @@ TEST(DdsConvertRealData, HongKongF9pEpochsAndNavigationDataThroughMessages) {
     ASSERT_EQ(ValidateRawEpoch(wire, limits), "") << "epoch of line " << e.source_line;
     const std::vector<gnss::CodeMeasurement> from_file =
         gnss::ExtractCodeMeasurements(obs.value.header, e, prefs);
-    const collab::ReceiverEpochInput in = ReceiverEpochInputFromMessage(wire, prefs);
-    ASSERT_EQ(in.rx_time, e.time);
-    ASSERT_EQ(in.measurements.size(), from_file.size());
+    const gnss::GpsTime rx_time = FromMessage(wire.rx_time());
+    const std::vector<gnss::CodeMeasurement> chosen = CodeMeasurementsFromMessage(wire, prefs);
+    ASSERT_EQ(rx_time, e.time);
+    ASSERT_EQ(chosen.size(), from_file.size());
     for (std::size_t i = 0; i < from_file.size(); ++i) {
-      ASSERT_EQ(in.measurements[i].sat, from_file[i].sat);
-      ASSERT_EQ(in.measurements[i].code, from_file[i].code);
-      ASSERT_EQ(in.measurements[i].pseudorange_m, from_file[i].pseudorange_m);
-      ASSERT_EQ(in.measurements[i].cn0_dbhz, from_file[i].cn0_dbhz);
+      ASSERT_EQ(chosen[i].sat, from_file[i].sat);
+      ASSERT_EQ(chosen[i].code, from_file[i].code);
+      ASSERT_EQ(chosen[i].pseudorange_m, from_file[i].pseudorange_m);
+      ASSERT_EQ(chosen[i].cn0_dbhz, from_file[i].cn0_dbhz);
     }
     // Every tenth epoch solved both ways.
     if (epochs % 10 == 0) {
       const gnss::SppSolution a = solver.Solve(e.time, from_file, nav_files.value);
-      const gnss::SppSolution b = solver.Solve(in.rx_time, in.measurements, nav);
+      const gnss::SppSolution b = solver.Solve(rx_time, chosen, nav);
       ASSERT_EQ(a.status, b.status);
       ASSERT_EQ(a.rx_pos_ecef, b.rx_pos_ecef);
       fixes += gnss::HasPosition(a.status);

@@ -132,12 +132,10 @@ TEST(DdsConvert, CodeMeasurementsRoundTripExactly) {
   const msg::RawEpoch wire = ThroughCdr<msg::RawEpochPubSubType>(m.value);
   EXPECT_EQ(wire, m.value);
   ExpectSame(CodeMeasurementsFromMessage(wire), in);
-
-  const collab::ReceiverEpochInput input =
-      ReceiverEpochInputFromMessage(wire, gnss::SignalPreferences::SingleFrequencyDefaults());
-  EXPECT_EQ(input.id, "rover-1");
-  EXPECT_EQ(input.rx_time, t);
-  ExpectSame(input.measurements, in);  // one signal per satellite already
+  EXPECT_EQ(FromMessage(wire.rx_time()), t);
+  // One signal per satellite already: the preferred ones are all of them.
+  ExpectSame(CodeMeasurementsFromMessage(wire, gnss::SignalPreferences::SingleFrequencyDefaults()),
+             in);
 }
 
 // Every observation epoch of the repository's RINEX samples (versions 2.10 to 4.00; GPS,
@@ -286,154 +284,69 @@ TEST(DdsConvert, NavDataWindowKeepsTheEphemeridesNearATime) {
   EXPECT_EQ(NavDataWindow(nav, testing::TestEpochTime() + 1e6, 1800.0).NumEphemerides(), 0u);
 }
 
-// A receiver epoch result as the collaborative solver makes it: RX2 bad, corrected by RX1
-// and RX3 (RX4 tried, not used).
-collab::ReceiverEpochResult SampleResult() {
-  collab::ReceiverEpochResult r;
-  r.id = "RX2";
-  r.rx_time = testing::TestEpochTime();
-  r.ls.status = gnss::SppStatus::kConverged;
-  r.ls.rx_pos_ecef = {-2418000.125, 5385000.25, 2405000.5};
-  r.ls.pos_cov_ecef << 4.0, 0.5, -0.25, 0.5, 9.0, 0.125, -0.25, 0.125, 16.0;
-  r.ls.used = {{gnss::Constellation::kGps, 1}, {gnss::Constellation::kGps, 7}};
-  gnss::SppSolution& wls = r.aided.initial;
-  wls.status = gnss::SppStatus::kFaultNotIsolated;
-  wls.rx_pos_ecef = {-2418001.0, 5385001.0, 2405001.0};
-  wls.pos_cov_ecef = Eigen::Matrix3d::Identity() * 2.5;
-  wls.used = {{gnss::Constellation::kGps, 1}, {gnss::Constellation::kGlonass, 3}};
-  wls.excluded = {{gnss::Constellation::kGps, 7}};
-  r.aided.solution = wls;
-  r.aided.solution.status = gnss::SppStatus::kConverged;
-  r.aided.solution.rx_pos_ecef = {-2418002.0, 5385002.0, 2405002.0};
-  r.aided.excluded_nlos = {{gnss::Constellation::kGlonass, 5}};
-  r.sdm_pos_ecef = Eigen::Vector3d(-2418003.0, 5385003.0, 2405003.0);
-  r.predicted_class = aiding::ErrorClass::kBad;
-  r.predicted_error_m = 23.75;
-  r.cp_3dma.status = collab::CollabStatus::kCorrected;
-  r.cp_3dma.pos_ecef = {-2418004.0, 5385004.0, 2405004.0};
-  for (const char* id : {"RX1", "RX3", "RX4"}) {
-    collab::HelperContribution h;
-    h.helper_id = id;
-    h.used = std::string(id) != "RX4";
-    r.cp_3dma.helpers.push_back(h);
+// One receiver epoch's fixes as collab::FixesOf makes them (tests/collab/method_fix_test.cc
+// checks that choice): the message carries each as it is, through the CDR bytes and back.
+TEST(DdsConvert, FixesRoundTripThroughTheSolutionMessage) {
+  methods::ReceiverFixes f;
+  f.id = "RX2";
+  f.rx_time = testing::TestEpochTime();
+  f.predicted_class = msg::ERROR_CLASS_MEDIUM;
+  f.predicted_error_m = 7.25;
+  for (const methods::MethodInfo& info : methods::kMethodTable) {
+    methods::MethodFix& x = f.fixes.emplace_back();
+    x.method = info.method;
+    const double k = static_cast<double>(methods::Index(info.method));
+    x.has_position = info.method != methods::Method::kCpDd2cc;
+    x.solution.status =
+        x.has_position ? gnss::SppStatus::kConverged : gnss::SppStatus::kTooFewSatellites;
+    x.solution.rx_pos_ecef = {-2418000.125 - k, 5385000.25 + k, 2405000.5 * (1.0 + k)};
+    x.solution.pos_cov_ecef << 4.0, 0.5, -0.25, 0.5, 9.0, 0.125, -0.25, 0.125, 16.0 + k;
+    x.solution.used = {{gnss::Constellation::kGps, 1}, {gnss::Constellation::kGlonass, 3}};
+    x.solution.excluded.assign(methods::Index(info.method) % 3, {gnss::Constellation::kGps, 7});
+    if (info.collaborative) {
+      x.collab_status = x.has_position ? "corrected" : "no-fix";
+      if (x.has_position) x.helpers = {"RX1", "RX3"};
+    }
   }
-  r.cp_dd2cc.status = collab::CollabStatus::kNoFix;
-  // The factor graph: fgo solved (one satellite down-weighted), sdm-fgo fell back to it with
-  // a position of its own here (the message carries what the result holds).
-  fusion::SdmFgoEpoch g;
-  g.fgo.status = fusion::FgoStatus::kSolved;
-  g.fgo.solution = wls;
-  g.fgo.solution.status = gnss::SppStatus::kConverged;
-  g.fgo.solution.rx_pos_ecef = {-2418005.0, 5385005.0, 2405005.0};
-  g.fgo.solution.excluded = {{gnss::Constellation::kGlonass, 3}};
-  g.result = g.fgo;
-  g.result.solution.rx_pos_ecef = {-2418006.0, 5385006.0, 2405006.0};
-  g.result.solution.excluded.clear();
-  r.factor_graph = g;
-  return r;
-}
-
-TEST(DdsConvert, SolutionsOfEveryMethodRoundTrip) {
-  const collab::ReceiverEpochResult r = SampleResult();
-  struct Expected {
-    std::string method;
-    bool has_position;
-    Eigen::Vector3d pos_ecef;
-    gnss::SppStatus status;
-    std::size_t excluded;
-    std::string collab_status;
-    std::vector<std::string> helpers;
-  };
-  const std::vector<Expected> expected = {
-      {"ls", true, r.ls.rx_pos_ecef, gnss::SppStatus::kConverged, 0, "", {}},
-      {"wls-fde", true, r.aided.initial.rx_pos_ecef, gnss::SppStatus::kFaultNotIsolated, 1, "", {}},
-      {"sdm", true, *r.sdm_pos_ecef, gnss::SppStatus::kFaultNotIsolated, 1, "", {}},
-      {"sdm-ne-wls", true, r.aided.solution.rx_pos_ecef, gnss::SppStatus::kConverged, 2, "", {}},
-      {"fgo", true, r.fgo()->rx_pos_ecef, gnss::SppStatus::kConverged, 1, "", {}},
-      {"sdm-fgo", true, r.sdm_fgo()->rx_pos_ecef, gnss::SppStatus::kConverged, 0, "", {}},
-      {"cp-dd2cc",
-       false,
-       Eigen::Vector3d::Zero(),
-       gnss::SppStatus::kTooFewSatellites,
-       1,
-       "no-fix",
-       {}},
-      {"cp-3dma",
-       true,
-       r.cp_3dma.pos_ecef,
-       gnss::SppStatus::kFaultNotIsolated,
-       1,
-       "corrected",
-       {"RX1", "RX3"}},
-  };
-  // One message, every method in kSolutionMethods' order, through CDR and back.
-  const Result<msg::Solution> m = ToSolutionMessage(r);
+  const Result<msg::Solution> m = ToSolutionMessage(f);
   ASSERT_TRUE(m.ok()) << m.error;
   const msg::Solution wire = ThroughCdr<msg::SolutionPubSubType>(m.value);
   ASSERT_EQ(wire, m.value);
+  EXPECT_EQ(wire.predicted_class(), msg::ERROR_CLASS_MEDIUM);
   const std::vector<AgentSolution> back = SolutionsFromMessage(wire);
-  ASSERT_EQ(back.size(), expected.size());
-  for (std::size_t k = 0; k < expected.size(); ++k) {
-    const Expected& e = expected[k];
+  ASSERT_EQ(back.size(), methods::kNumMethods);
+  for (std::size_t k = 0; k < back.size(); ++k) {
+    const methods::MethodFix& e = f.fixes[k];
     const AgentSolution& a = back[k];
-    SCOPED_TRACE(e.method);
+    SCOPED_TRACE(std::string(methods::ToString(e.method)));
     EXPECT_EQ(a.agent_id, "RX2");
-    EXPECT_EQ(a.method, e.method);
+    EXPECT_EQ(a.method, methods::ToString(e.method));
     EXPECT_EQ(a.has_position, e.has_position);
-    EXPECT_EQ(a.solution.status, e.status);
-    EXPECT_EQ(a.solution.time, r.rx_time);
+    EXPECT_EQ(a.solution.status, e.solution.status);
+    EXPECT_EQ(a.solution.time, f.rx_time);
     if (e.has_position) {
-      EXPECT_EQ(a.solution.rx_pos_ecef, e.pos_ecef);
+      EXPECT_EQ(a.solution.rx_pos_ecef, e.solution.rx_pos_ecef);
     }
-    EXPECT_EQ(a.solution.excluded.size(), e.excluded);
+    EXPECT_EQ(a.solution.pos_cov_ecef, e.solution.pos_cov_ecef);  // row-major on the wire
+    EXPECT_EQ(a.solution.used, e.solution.used);
+    EXPECT_EQ(a.solution.excluded, e.solution.excluded);
     EXPECT_EQ(a.collab_status, e.collab_status);
     EXPECT_EQ(a.helpers, e.helpers);
-    EXPECT_EQ(a.predicted_class, aiding::ErrorClass::kBad);
-    EXPECT_EQ(a.predicted_error_m, 23.75);
+    EXPECT_EQ(a.predicted_class, msg::ERROR_CLASS_MEDIUM);
+    EXPECT_EQ(a.predicted_error_m, 7.25);
   }
-  // The covariance (row-major on the wire) and the satellites of ls, exactly.
-  const AgentSolution& ls = back[0];
-  EXPECT_EQ(ls.solution.pos_cov_ecef, r.ls.pos_cov_ecef);
-  EXPECT_EQ(ls.solution.used, r.ls.used);
-  // sdm-ne-wls: FDE's exclusions, then the NLOS ones.
-  const AgentSolution& ne = back[3];
-  EXPECT_EQ(ne.solution.excluded,
-            (std::vector<gnss::SatId>{{gnss::Constellation::kGps, 7},
-                                      {gnss::Constellation::kGlonass, 5}}));
-
-  // A receiver without a factor graph, or whose graph has no solution yet: fgo and sdm-fgo
-  // without a position, still in the message.
-  collab::ReceiverEpochResult no_graph = r;
-  no_graph.factor_graph.reset();
-  for (const char* method : {"fgo", "sdm-fgo"}) {
-    const Result<msg::MethodSolution> m = ToMethodSolution(no_graph, method);
-    ASSERT_TRUE(m.ok()) << m.error;
-    EXPECT_FALSE(m.value.has_position()) << method;
-    EXPECT_EQ(m.value.spp_status(), "too-few-satellites") << method;
-  }
-  no_graph.factor_graph = r.factor_graph;
-  no_graph.factor_graph->result.status = fusion::FgoStatus::kNoSolution;
-  EXPECT_FALSE(ToMethodSolution(no_graph, "sdm-fgo").value.has_position());
-  EXPECT_TRUE(ToMethodSolution(no_graph, "fgo").value.has_position());
-  EXPECT_EQ(ToSolutionMessage(no_graph).value.methods().size(), 8u);
-
-  // A borrowed position where the SPP had none is "converged", as canyon run writes it.
-  collab::ReceiverEpochResult no_spp = r;
-  no_spp.aided.initial.status = gnss::SppStatus::kTooFewSatellites;
-  EXPECT_EQ(ToMethodSolution(no_spp, "cp-3dma").value.spp_status(), "converged");
-  EXPECT_FALSE(ToMethodSolution(no_spp, "wls-fde").value.has_position());
   // No predicted error (off the map): absent, not NaN.
-  no_spp.predicted_error_m = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(ToSolutionMessage(no_spp).value.has_predicted_error());
-  EXPECT_FALSE(SolutionsFromMessage(ToSolutionMessage(no_spp).value)[0].predicted_error_m);
-
-  EXPECT_EQ(ToMethodSolution(r, "rtk").error,
-            "method 'rtk': expected ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc or "
-            "cp-3dma");
+  methods::ReceiverFixes off_map = f;
+  off_map.predicted_error_m.reset();
+  EXPECT_FALSE(ToSolutionMessage(off_map).value.has_predicted_error());
+  EXPECT_FALSE(SolutionsFromMessage(ToSolutionMessage(off_map).value)[0].predicted_error_m);
   // A list over its capacity fails the message, with the method named.
-  collab::ReceiverEpochResult crowded = r;
-  crowded.cp_3dma.helpers.assign(kHelperCapacity + 1, r.cp_3dma.helpers[0]);
+  methods::ReceiverFixes crowded = f;
+  crowded.fixes.back().helpers.assign(kHelperCapacity + 1, "RX1");
   EXPECT_EQ(ToSolutionMessage(crowded).error, "cp-3dma: 17 helpers, at most 16 fit a message");
+  methods::ReceiverFixes long_id = f;
+  long_id.id.assign(kIdCapacity + 1, 'a');
+  EXPECT_FALSE(ToSolutionMessage(long_id).ok());
 }
 
 TEST(DdsConvert, ServerStatusRoundTrips) {

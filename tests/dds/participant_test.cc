@@ -353,8 +353,8 @@ TEST_F(DdsParticipant, AFilteredSolutionReaderGetsOnlyItsAgents) {
   ASSERT_TRUE(some.ok()) << some.error;
   EXPECT_FALSE(agents->CreateSolutionReader({"RX4", "RX3"}).ok());
   ASSERT_TRUE(writer->WaitForReaders(3, 5.0));
-  collab::ReceiverEpochResult r;
-  r.rx_time = testing::TestEpochTime();
+  methods::ReceiverFixes r;  // every method without a position
+  for (const methods::Method m : methods::AllMethods()) r.fixes.emplace_back().method = m;
   for (const char* id : {"RX1", "RX2", "RX3", "RX4", "RX5"}) {
     r.id = id;
     for (int k = 0; k < 3; ++k) {  // three epochs

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/gnss/rinex_nav.h"
@@ -49,12 +50,12 @@ void ExpectExactReplay(const CapturedReplay& r,
     EXPECT_TRUE(r.raw[k] == expected.value) << "epoch " << k << " differs";
     EXPECT_EQ(r.raw[k].sequence_number(), k);
     // What the server solves with is what canyon run takes from the file, bit for bit.
-    const auto in = dds::ReceiverEpochInputFromMessage(r.raw[k], prefs);
+    const auto got = dds::CodeMeasurementsFromMessage(r.raw[k], prefs);
     const auto want = gnss::ExtractCodeMeasurements(file.value.header, *epochs[k], prefs);
-    ASSERT_EQ(in.measurements.size(), want.size());
+    ASSERT_EQ(got.size(), want.size());
     for (std::size_t i = 0; i < want.size(); ++i) {
-      EXPECT_EQ(in.measurements[i].sat, want[i].sat);
-      EXPECT_EQ(in.measurements[i].pseudorange_m, want[i].pseudorange_m);
+      EXPECT_EQ(got[i].sat, want[i].sat);
+      EXPECT_EQ(got[i].pseudorange_m, want[i].pseudorange_m);
     }
     measurements += r.raw[k].measurements().size();
   }
@@ -89,7 +90,7 @@ TEST(AgentReplayTest, PublishesEveryObservationEpochOnceInOrderExactly) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   ExpectExactReplay(r, "REPLAY1", obs, {nav});
   EXPECT_NE(r.output.find("published"), std::string::npos) << r.output;
-  for (const std::string_view m : dds::kSolutionMethods) {
+  for (const std::string_view m : methods::kMethodNames) {
     EXPECT_TRUE(fs::exists(dir / ("REPLAY1-" + std::string(m) + ".pos"))) << m;
   }
   fs::remove_all(dir);

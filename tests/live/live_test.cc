@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
 #include "live_test_support.h"
 #include "run_command.h"
@@ -43,7 +44,7 @@ Comparison Compare(const std::vector<std::string>& receivers,
   std::map<std::string, std::set<std::int64_t>> solved;  // epochs an agent got solutions of
   Comparison c;
   for (const std::string& rx : receivers) {
-    for (const std::string_view m : dds::kSolutionMethods) {
+    for (const std::string_view m : methods::kMethodNames) {
       const std::string file = rx + "-" + std::string(m) + ".pos";
       // canyon run writes the methods it lists (fgo and sdm-fgo only where a receiver moves or
       // is on its factor graph); a method it did not list must then have no fix live either.
@@ -61,7 +62,7 @@ Comparison Compare(const std::vector<std::string>& receivers,
   }
   for (const std::int64_t t : c.complete) {
     for (const std::string& rx : receivers) {
-      for (const std::string_view m : dds::kSolutionMethods) {
+      for (const std::string_view m : methods::kMethodNames) {
         const auto& off = offline[rx][std::string(m)];
         const auto& on = online[rx][std::string(m)];
         const auto o = off.find(t), n = on.find(t);
@@ -170,7 +171,7 @@ TEST(LiveTest, MovingAgentsFactorGraphsGiveCanyonRunsSolutions) {
   EXPECT_EQ(c.offline_epochs.size(), 20u);
   EXPECT_GE(c.complete.size(), 15u);
   // Every method of every car has a fix in the complete epochs, fgo and sdm-fgo included.
-  for (const std::string_view method : dds::kSolutionMethods) {
+  for (const std::string_view method : methods::kMethodNames) {
     const std::string name(method);
     ASSERT_TRUE(c.compared_by_method.count(name)) << name;
     EXPECT_GE(c.compared_by_method.at(name), c.complete.size() * 4 - 2) << name;

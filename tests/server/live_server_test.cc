@@ -236,7 +236,7 @@ TEST_F(LiveServerTest, ASolverThatThrowsCostsItsEpochOnly) {
   // Solved without navigation data: said once.
   EXPECT_NE(events.find("solved without navigation data"), std::string::npos);
   const auto rows = testing::CsvRows(out / "server-log.csv");
-  EXPECT_EQ(rows.size(), 1u + 2u * std::size(dds::kSolutionMethods));
+  EXPECT_EQ(rows.size(), 1u + 2u * methods::kNumMethods);
   fs::remove_all(out);
 }
 
@@ -302,7 +302,7 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
     for (int k = 0; k < kEpochs; ++k) {
       for (auto& a : agents) EXPECT_EQ(a->Publish(k), "");
     }
-    const std::size_t rows = 1 + kAgents * kEpochs * std::size(dds::kSolutionMethods);
+    const std::size_t rows = 1 + kAgents * kEpochs * methods::kNumMethods;
     EXPECT_TRUE(
         WaitFor(10.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == rows; }));
     running.Stop();
@@ -315,7 +315,7 @@ TEST_F(LiveServerTest, ParallelPerAgentSolveWritesTheSerialLog) {
   };
   const std::vector<std::string> serial = run("serial", false);
   const std::vector<std::string> parallel = run("parallel", true);
-  ASSERT_EQ(serial.size(), 1u + kAgents * kEpochs * std::size(dds::kSolutionMethods));
+  ASSERT_EQ(serial.size(), 1u + kAgents * kEpochs * methods::kNumMethods);
   EXPECT_EQ(parallel, serial);
   EXPECT_EQ(serial[1].substr(0, serial[1].find(',')), "RX0");
   EXPECT_NE(serial[1].find(",ls,1,"), std::string::npos) << serial[1];
@@ -355,7 +355,7 @@ TEST_F(LiveServerTest, APerAgentSolverSolvesEachSampleAsItComes) {
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EXPECT_EQ(testing::CsvRows(out / "server-log.csv").size(), 1u);  // the header alone
   ASSERT_EQ(b.Publish(0), "");
-  const std::size_t methods = std::size(dds::kSolutionMethods);
+  const std::size_t methods = methods::kNumMethods;
   ASSERT_TRUE(WaitFor(
       5.0, [&] { return testing::CsvRows(out / "server-log.csv").size() == 1u + 2u * methods; }));
   ASSERT_EQ(a.Publish(1), "");

@@ -31,6 +31,7 @@
 #include <gtest/gtest.h>
 
 #include "../dds/dds_test_support.h"
+#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/rinex_nav.h"
@@ -280,7 +281,7 @@ TEST_F(ServerCliTest, CountsHostileSamplesByKindAndServesTheGoodAgents) {
     std::this_thread::sleep_for(std::chrono::milliseconds(150));
   }
 
-  const std::size_t expected_solutions = 2 * n * std::size(dds::kSolutionMethods);
+  const std::size_t expected_solutions = 2 * n * methods::kNumMethods;
   const double published_s = SecondsSince(t0);
   const Clock::time_point wait0 = Clock::now();
   while (solutions.size() < expected_solutions && SecondsSince(wait0) < 30.0) {

@@ -23,6 +23,7 @@
 #include "canyon/dds/validate.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
+#include "canyon/methods/method.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/sim/generator.h"
@@ -260,7 +261,7 @@ void PrintSummary(const AgentArgs& a,
   }
   std::string by_method;
   for (std::size_t i = 0; i < agent::kNumMethods; ++i) {
-    by_method += (i ? ", " : "") + std::string(dds::kSolutionMethods[i]) + " " +
+    by_method += (i ? ", " : "") + std::string(methods::kMethodTable[i].name) + " " +
                  std::to_string(c.written_by_method[i]);
   }
   std::printf(

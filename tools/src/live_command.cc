@@ -30,6 +30,7 @@
 #include "canyon/agent/agent.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
+#include "canyon/methods/method.h"
 #include "canyon/scenarios/scenario.h"
 #include "collab_setup.h"
 #include "commands.h"
@@ -213,7 +214,7 @@ std::string SelfExe() {
 // Solutions per method in an agent's .pos files ("-" for a file that is not there).
 std::string PosCounts(const std::string& dir, const std::string& id, std::size_t* total) {
   std::string s;
-  for (const std::string_view m : dds::kSolutionMethods) {
+  for (const std::string_view m : methods::kMethodNames) {
     const std::string path = (fs::path(dir) / (id + "-" + std::string(m) + ".pos")).string();
     std::string n = "-";
     if (fs::exists(path)) {

@@ -40,7 +40,7 @@ struct AgentMessages {
 
 // The observation epochs (flags 0 and 1, with a time tag) of `recording`, at most max_epochs
 // of them (0: all), each as a RawEpoch of `agent_id` made by dds::ToRawEpochMessage from the
-// RINEX epoch (so that the server's dds::ReceiverEpochInputFromMessage gives what
+// RINEX epoch (so that the server's dds::CodeMeasurementsFromMessage gives what
 // gnss::ExtractCodeMeasurements gives `canyon run`), and the navigation data as one message of
 // source `agent_id`: the whole set when it fits, else the ephemerides whose toe lies within a
 // window around the epochs (dds::NavDataWindow; 4 h, then 2 h, 1 h beyond the span).

@@ -18,11 +18,12 @@
 #include "canyon/dds/convert.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/gnss/time.h"
+#include "canyon/methods/method.h"
 #include "canyon/msg/Solution.h"
 
 namespace canyon::agent {
 
-inline constexpr std::size_t kNumMethods = std::size(dds::kSolutionMethods);
+inline constexpr std::size_t kNumMethods = methods::kNumMethods;
 
 // What became of the solutions received. A sample (one epoch, every method) is of another
 // agent, invalid or accepted; each method solution of an accepted sample is a duplicate,
@@ -77,7 +78,7 @@ class SolutionCollector {
   std::string write_error_;
 };
 
-// The index of a method in dds::kSolutionMethods, or nullopt.
+// The index of a method in methods::kMethodTable, or nullopt.
 std::optional<std::size_t> MethodIndex(std::string_view method);
 
 }  // namespace canyon::agent

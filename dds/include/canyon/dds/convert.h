@@ -16,14 +16,13 @@
 
 #include <Eigen/Core>
 
-#include "canyon/aiding/errormap.h"
-#include "canyon/collab/collaborative.h"
 #include "canyon/gnss/ephemeris.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/gnss/observation.h"
 #include "canyon/gnss/sat_id.h"
 #include "canyon/gnss/spp.h"
 #include "canyon/gnss/time.h"
+#include "canyon/methods/method.h"
 #include "canyon/msg/NavData.h"
 #include "canyon/msg/RawEpoch.h"
 #include "canyon/msg/ServerStatus.h"
@@ -88,10 +87,6 @@ std::vector<gnss::CodeMeasurement> CodeMeasurementsFromMessage(const msg::RawEpo
 // appearance; satellites without a preferred code are left out).
 std::vector<gnss::CodeMeasurement> CodeMeasurementsFromMessage(
     const msg::RawEpoch& epoch, const gnss::SignalPreferences& preferences);
-// What collab::CollaborativeSolver takes: id, time tag and the preferred measurements.
-collab::ReceiverEpochInput ReceiverEpochInputFromMessage(
-    const msg::RawEpoch& epoch, const gnss::SignalPreferences& preferences);
-
 // ---- Navigation data (rt/canyon/nav) ---------------------------------------------------------
 // Every ephemeris (Kepler sets in satellite then toe order, GLONASS likewise), the Klobuchar
 // sets, the NeQuick coefficients, the time-system corrections and the leap seconds. Not carried:
@@ -104,31 +99,27 @@ gnss::NavData NavDataFromMessage(const msg::NavData& message);
 gnss::NavData NavDataWindow(const gnss::NavData& nav, const gnss::GpsTime& t, double half_width_s);
 
 // ---- Solutions (rt/canyon/solution) ----------------------------------------------------------
-// The methods a solution message carries, as canyon run names them, in the order the server
-// writes them.
-inline constexpr std::string_view kSolutionMethods[] = {
-    "ls", "wls-fde", "sdm", "sdm-ne-wls", "fgo", "sdm-fgo", "cp-dd2cc", "cp-3dma"};
-inline constexpr std::size_t kMethodSolutionCapacity = 8;  // Solution::methods
+// The methods a solution message carries: every one of methods::kMethodTable, in its order (the
+// IDL's capacity leaves room for more rows).
+inline constexpr std::size_t kMethodSolutionCapacity = 16;  // Solution::methods
+static_assert(methods::kNumMethods <= kMethodSolutionCapacity,
+              "dds/idl/Solution.idl: raise the capacity of Solution::methods");
+constexpr bool MethodNamesFit() {
+  for (const methods::MethodInfo& m : methods::kMethodTable) {
+    if (m.name.size() > kMethodCapacity) return false;
+  }
+  return true;
+}
+static_assert(MethodNamesFit(), "a method name longer than MethodSolution::method holds");
 
-// One receiver epoch's solutions, one per method of kSolutionMethods in that order, as canyon
-// run records them (tools/src/run_command.cc):
-//   ls          result.ls
-//   wls-fde     result.aided.initial
-//   sdm-ne-wls  result.aided.solution; excluded = FDE-excluded then result.aided.excluded_nlos
-//   fgo         result.fgo(), sdm-fgo result.sdm_fgo(): the factor graph's solutions (used: the
-//               satellites in the graph, excluded: those its robust loss down-weighted); no
-//               position for a receiver without a factor graph
-//   sdm, cp-dd2cc, cp-3dma
-//               their position with the wls-fde solution's status, covariance and satellites
-//               (a position with a status that has none is reported as "converged"); cp-*:
-//               collab_status and the helpers whose baselines were used.
-// The message carries the receiver's predicted class and error once. Fails on a list longer
-// than its capacity; a method without a fix is a MethodSolution with has_position = false,
-// not a failure.
-Result<msg::Solution> ToSolutionMessage(const collab::ReceiverEpochResult& result);
-// One method's part of it; fails on an unknown method too.
-Result<msg::MethodSolution> ToMethodSolution(const collab::ReceiverEpochResult& result,
-                                             std::string_view method);
+// One receiver epoch's fixes (collab::FixesOf: the position each method gives, as canyon run
+// records it) as a message: one MethodSolution per fix, in their order, with the fix's
+// solution status, position, covariance, used and excluded satellites, collab status and
+// helpers; the receiver's predicted class and error once. Fails on a list longer than its
+// capacity; a fix without a position is a MethodSolution with has_position = false.
+Result<msg::Solution> ToSolutionMessage(const methods::ReceiverFixes& fixes);
+// One fix's part of it.
+Result<msg::MethodSolution> ToMethodSolution(const methods::MethodFix& fix);
 
 // One method's solution back in the library's terms, for the agent's .pos writer
 // (gnss::PosWriter::Write takes `solution`).
@@ -140,7 +131,7 @@ struct AgentSolution {
   gnss::SppSolution solution;
   bool has_position = false;
   std::string collab_status;  // "" unless cp-dd2cc / cp-3dma
-  aiding::ErrorClass predicted_class = aiding::ErrorClass::kBad;
+  std::uint8_t predicted_class = msg::ERROR_CLASS_BAD;  // msg::ERROR_CLASS_* (aiding::ErrorClass)
   std::optional<double> predicted_error_m;
   std::vector<std::string> helpers;
 };
