@@ -71,7 +71,8 @@ std::string_view ToString(Release r) {
   return "?";
 }
 
-EpochAssembler::EpochAssembler(const AssemblerOptions& options) : options_(options) {
+EpochAssembler::EpochAssembler(const AssemblerOptions& options)
+    : options_(options), pending_(options.same_epoch_s) {
   assert(options_.Validate().empty());
 }
 
@@ -107,33 +108,17 @@ AdmitResult EpochAssembler::Add(Arrival arrival, double now_s) {
   const bool newcomer = seen_.insert(agent).second;
   Remember(agent, t);
 
-  // The first open group it fits: every time tag of the group stays within same_epoch_s of
-  // its earliest (GroupEpochs' rule, whatever the order of arrival), one sample per agent.
-  for (Group& g : pending_) {
-    if (g.by_agent.count(agent)) continue;
-    const gnss::GpsTime lo = std::min(g.time, t), hi = std::max(g.latest, t);
-    if (hi - lo <= options_.same_epoch_s) {
-      g.time = lo;
-      g.latest = hi;
-      g.has_newcomer = g.has_newcomer || newcomer;
-      g.by_agent.emplace(agent, std::move(arrival));
-      return out;
+  // The first open group it fits, by collab::EpochGroups' rule (whatever the order of
+  // arrival), or a group of its own.
+  const double arrival_s = arrival.arrival_s;
+  const std::string id = agent;  // `agent` is arrival's, which moves into the group
+  const Groups::Placed placed = pending_.Add(id, t, std::move(arrival));
+  if (placed.opened) placed.group->extra.first_arrival_s = arrival_s;
+  placed.group->extra.has_newcomer = placed.group->extra.has_newcomer || newcomer;
+  if (pending_.open().size() > options_.max_pending_epochs) {
+    for (Group& g : pending_.TakeFront(pending_.open().size() - options_.max_pending_epochs)) {
+      overflowed_.push_back(Take(std::move(g), Release::kOverflow));
     }
-  }
-  Group g;
-  g.time = t;
-  g.latest = t;
-  g.first_arrival_s = arrival.arrival_s;
-  g.has_newcomer = newcomer;
-  g.by_agent.emplace(agent, std::move(arrival));
-  const auto at = std::upper_bound(
-      pending_.begin(), pending_.end(), g.time, [](const gnss::GpsTime& v, const Group& x) {
-        return v < x.time;
-      });
-  pending_.insert(at, std::move(g));
-  while (pending_.size() > options_.max_pending_epochs) {
-    overflowed_.push_back(Take(std::move(pending_.front()), Release::kOverflow));
-    pending_.erase(pending_.begin());
   }
   return out;
 }
@@ -141,8 +126,8 @@ AdmitResult EpochAssembler::Add(Arrival arrival, double now_s) {
 bool EpochAssembler::MarkLost(const std::string& agent_id) { return alive_.erase(agent_id) > 0; }
 
 bool EpochAssembler::Holds(const std::string& agent_id) const {
-  for (const Group& g : pending_) {
-    if (g.by_agent.count(agent_id)) return true;
+  for (const Group& g : pending_.open()) {
+    if (g.by_receiver.count(agent_id)) return true;
   }
   for (const AssembledEpoch& e : overflowed_) {
     for (const Arrival& a : e.arrivals) {
@@ -153,31 +138,32 @@ bool EpochAssembler::Holds(const std::string& agent_id) const {
 }
 
 bool EpochAssembler::Ready(const Group& g, double now_s) const {
-  if (now_s >= g.first_arrival_s + options_.wait_s) return true;
+  if (now_s >= g.extra.first_arrival_s + options_.wait_s) return true;
   return Complete(g);
 }
 
 bool EpochAssembler::Complete(const Group& g) const {
   if (options_.expected_agents > 0) {
     if (seen_.size() < static_cast<std::size_t>(options_.expected_agents)) return false;
-  } else if (g.has_newcomer) {
+  } else if (g.extra.has_newcomer) {
     return false;
   }
   // Fewer agents than are alive: one is missing (checked first, as every Poll asks).
-  if (g.by_agent.size() < alive_.size()) return false;
-  return std::all_of(
-      alive_.begin(), alive_.end(), [&](const std::string& a) { return g.by_agent.count(a) > 0; });
+  if (g.by_receiver.size() < alive_.size()) return false;
+  return std::all_of(alive_.begin(), alive_.end(), [&](const std::string& a) {
+    return g.by_receiver.count(a) > 0;
+  });
 }
 
 AssembledEpoch EpochAssembler::Take(Group g, Release why) {
   AssembledEpoch e;
   e.time = g.time;
   e.release = why;
-  e.first_arrival_s = g.first_arrival_s;
-  e.arrivals.reserve(g.by_agent.size());
-  for (auto& [id, a] : g.by_agent) e.arrivals.push_back(std::move(a));  // std::map: id order
+  e.first_arrival_s = g.extra.first_arrival_s;
+  e.arrivals.reserve(g.by_receiver.size());
+  for (auto& [id, a] : g.by_receiver) e.arrivals.push_back(std::move(a));  // std::map: id order
   for (const std::string& a : alive_) {
-    if (!g.by_agent.count(a)) e.missing.push_back(a);
+    if (!g.by_receiver.count(a)) e.missing.push_back(a);
   }
   if (!newest_released_ || *newest_released_ < g.time) newest_released_ = g.time;
   return e;
@@ -188,40 +174,38 @@ std::vector<AssembledEpoch> EpochAssembler::Poll(double now_s) {
   overflowed_.clear();
   // The newest ready group releases every older one with it: a complete group holds every
   // alive agent, each past the older groups (DDS delivers an agent's samples in order).
-  std::size_t last = pending_.size();
-  for (std::size_t i = pending_.size(); i-- > 0;) {
-    if (Ready(pending_[i], now_s)) {
+  const std::deque<Group>& open = pending_.open();
+  std::size_t last = open.size();
+  for (std::size_t i = open.size(); i-- > 0;) {
+    if (Ready(open[i], now_s)) {
       last = i;
       break;
     }
   }
-  if (last == pending_.size()) return out;
-  for (std::size_t i = 0; i <= last; ++i) {
-    const Group& g = pending_[i];
+  if (last == open.size()) return out;
+  for (Group& g : pending_.TakeFront(last + 1)) {
     Release why = Release::kNewerReady;
     if (Complete(g)) {
       why = Release::kComplete;
-    } else if (now_s >= g.first_arrival_s + options_.wait_s) {
+    } else if (now_s >= g.extra.first_arrival_s + options_.wait_s) {
       why = Release::kDeadline;
     }
-    out.push_back(Take(std::move(pending_[i]), why));
+    out.push_back(Take(std::move(g), why));
   }
-  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(last + 1));
   return out;
 }
 
 std::vector<AssembledEpoch> EpochAssembler::Flush() {
   std::vector<AssembledEpoch> out = std::move(overflowed_);
   overflowed_.clear();
-  for (Group& g : pending_) out.push_back(Take(std::move(g), Release::kFlush));
-  pending_.clear();
+  for (Group& g : pending_.TakeAll()) out.push_back(Take(std::move(g), Release::kFlush));
   return out;
 }
 
 std::optional<double> EpochAssembler::NextDeadline_s() const {
   std::optional<double> next;
-  for (const Group& g : pending_) {
-    const double d = g.first_arrival_s + options_.wait_s;
+  for (const Group& g : pending_.open()) {
+    const double d = g.extra.first_arrival_s + options_.wait_s;
     if (!next || d < *next) next = d;
   }
   return next;

@@ -1,7 +1,7 @@
 // The live server's epoch assembly: raw epochs of many agents, arriving one by one over DDS,
 // grouped into the epochs the collaborative solver takes (docs/live.md, "Epoch assembly").
 //
-// The grouping is `canyon run`'s (tools/src/run_command.cc, GroupEpochs): epochs of different
+// The grouping is `canyon run`'s, the one rule of collab/epoch_groups.h: epochs of different
 // agents whose GNSS time tags are within `same_epoch_s` (0.05 s) of the group's earliest are
 // one epoch, one sample per agent. Live, the group must also be closed at some point: it is
 // released when every agent it waits for has delivered, or `wait_s` after its first sample
@@ -26,14 +26,15 @@
 #include <vector>
 
 #include "canyon/collab/collaborative.h"
+#include "canyon/collab/epoch_groups.h"
 #include "canyon/gnss/time.h"
 
 namespace canyon::server {
 
 struct AssemblerOptions {
-  // Time tags within this of a group's earliest belong to it (s): `canyon run`'s kSameEpoch_s,
-  // collab::CollabOptions::dd.max_epoch_offset_s by default.
-  double same_epoch_s = 0.05;
+  // Time tags within this of a group's earliest belong to it (s): `canyon run`'s,
+  // collab::kSameEpoch_s (collab::CollabOptions::dd.max_epoch_offset_s by default).
+  double same_epoch_s = collab::kSameEpoch_s;
   // A group waits at most this long after its first sample arrived (s): `canyon server
   // --wait-ms`.
   double wait_s = 0.2;
@@ -125,7 +126,7 @@ class EpochAssembler {
   // The earliest deadline of the open groups; nullopt when none is open.
   std::optional<double> NextDeadline_s() const;
 
-  std::size_t pending_epochs() const { return pending_.size(); }
+  std::size_t pending_epochs() const { return pending_.open().size(); }
   std::size_t agents_seen() const { return seen_.size(); }
   const std::set<std::string>& alive_agents() const { return alive_; }
   // The earliest time tag of the newest group released; nullopt before the first release.
@@ -134,13 +135,13 @@ class EpochAssembler {
   const AssemblerOptions& options() const { return options_; }
 
  private:
-  struct Group {
-    gnss::GpsTime time;    // earliest time tag in it
-    gnss::GpsTime latest;  // latest time tag in it
+  // A group's state besides its samples.
+  struct Pending {
     double first_arrival_s = 0.0;
-    std::map<std::string, Arrival> by_agent;
     bool has_newcomer = false;  // an agent was seen for the first time in this group
   };
+  using Groups = collab::EpochGroups<Arrival, Pending>;
+  using Group = Groups::Group;
 
   bool Ready(const Group& g, double now_s) const;
   bool Complete(const Group& g) const;
@@ -148,7 +149,7 @@ class EpochAssembler {
   void Remember(const std::string& agent, const gnss::GpsTime& t);
 
   AssemblerOptions options_;
-  std::vector<Group> pending_;              // sorted by time
+  Groups pending_;                          // the open groups, in time order
   std::vector<AssembledEpoch> overflowed_;  // released by Add, returned by the next Poll
   std::set<std::string> seen_;
   std::set<std::string> alive_;
