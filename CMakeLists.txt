@@ -49,6 +49,7 @@ add_subdirectory(agent)
 add_subdirectory(server)
 add_subdirectory(plot)
 add_subdirectory(scenarios)
+add_subdirectory(pipeline)
 add_subdirectory(tools)
 
 if(CANYON_BUILD_TESTS)

@@ -12,3 +12,6 @@ target_link_libraries(canyon_aiding PUBLIC canyon::gnss canyon::citymodels canyo
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 target_include_directories(canyon_aiding SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(canyon_aiding PUBLIC canyon::sim PRIVATE ${OpenCV_LIBS} canyon::parallel)
+# The error map's folder writes and reads its metadata as JSON (errormap_folder.cc).
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(canyon_aiding PRIVATE nlohmann_json::nlohmann_json)

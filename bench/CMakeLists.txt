@@ -26,17 +26,11 @@ target_link_libraries(errormap_bench PRIVATE canyon::aiding canyon::scenarios em
 target_compile_definitions(errormap_bench PRIVATE
   CANYON_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios/files")
 
-# The live server under load (docs/live.md, "Load"): the server library, and from tools/ the
-# solver setup and the error-map reader `canyon server` uses.
-target_sources(live_load_bench PRIVATE ${CMAKE_SOURCE_DIR}/tools/src/collab_setup.cc
-                                       ${CMAKE_SOURCE_DIR}/tools/src/run_errormap.cc
-                                       ${CMAKE_SOURCE_DIR}/tools/src/errormap_files.cc)
-target_include_directories(live_load_bench PRIVATE ${CMAKE_SOURCE_DIR}/tools/src)
-find_package(yaml-cpp REQUIRED)
-target_link_libraries(live_load_bench PRIVATE canyon::server canyon::scenarios canyon::aiding
-                                              canyon_tool_support yaml-cpp)
+# The live server under load (docs/live.md, "Load"): the server library, and the scenario, scene
+# and map `canyon server` prepares (canyon::pipeline).
+target_link_libraries(live_load_bench PRIVATE canyon::server canyon::pipeline)
 target_compile_definitions(live_load_bench PRIVATE
-  CANYON_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios/files" CANYON_VERSION="${PROJECT_VERSION}")
+  CANYON_SCENARIO_DIR="${CMAKE_SOURCE_DIR}/scenarios/files")
 add_dependencies(live_load_bench canyon-city)  # it runs `canyon run` for its epochs
 
 # The factor graphs (fgo, sdm-fgo) on the real drives and the HK TST file with its model.

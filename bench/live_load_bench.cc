@@ -46,11 +46,10 @@
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
+#include "canyon/pipeline/run.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "canyon/server/live_server.h"
-#include "collab_setup.h"
-#include "run_errormap.h"
 
 namespace canyon::bench {
 namespace {
@@ -307,8 +306,7 @@ std::atomic<bool> g_stop{false};
 
 // The per-agent work of --work.
 struct Work {
-  std::optional<scenarios::PreparedScenario> prepared;
-  tools::SceneChoice scene;
+  std::optional<pipeline::RunSetup> setup;  // the scenario, its scene and the run's map
   aiding::ErrorMap map;
   collab::CollabOptions options;
   std::map<std::string, std::unique_ptr<collab::CollaborativeSolver>> sites;  // sites, collab
@@ -327,19 +325,16 @@ int PrepareWork(const Args& a, Work& w) {
     return 0;
   }
   if (a.work == "none") return 0;
-  scenarios::RunOptions ro;
-  ro.threads = 2;
-  auto p = scenarios::PrepareScenario(scenario.value, ro);
-  if (!p.ok()) return 65;
-  w.prepared = std::move(p.value);
-  w.options = collab::CollabOptions::ForSystems(w.prepared->options.systems, 2);
-  auto map = tools::ReadErrorMapFolder(a.run_dir);
-  if (!map.ok()) return 65;
-  w.map = std::move(map.value);
-  std::optional<aiding::ErrorMap> given = w.map;
-  if (tools::ChooseScene(*w.prepared, given, a.run_dir, "live_load_bench", w.scene) != 0) {
-    return 65;
-  }
+  // The scenario, its scene and canyon run's map, as canyon server prepares them.
+  pipeline::PrepareOptions prepare;
+  prepare.threads = 2;
+  prepare.errormap_dir = a.run_dir;
+  pipeline::RunObserver quiet;
+  auto setup = pipeline::PrepareRun(scenario.value, prepare, quiet);
+  if (!setup.status.ok()) return 65;
+  w.setup = std::move(setup.value);
+  w.options = collab::CollabOptions::ForSystems(w.setup->prepared.options.systems, 2);
+  w.map = std::move(w.setup->given_map->map);
   return 0;
 }
 
@@ -379,7 +374,7 @@ server::SolveFunction MakeSolve(const Args& a, Work& w) {
     for (const auto& [site, members] : by_site) {
       auto& solver = w.sites[site];
       if (!solver) {
-        solver = std::make_unique<collab::CollaborativeSolver>(*w.scene.scene, w.map, w.options);
+        solver = std::make_unique<collab::CollaborativeSolver>(*w.setup->scene.scene, w.map, w.options);
       }
       std::vector<collab::ReceiverEpochInput> inputs;
       for (const std::size_t j : members) inputs.push_back(in[j]);

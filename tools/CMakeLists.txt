@@ -20,10 +20,8 @@ target_link_options(canyon PRIVATE -Wl,--as-needed)
 add_executable(canyon-city src/city_main.cc src/model_command.cc src/skymask_command.cc
                            src/simulate_command.cc src/demo_command.cc
                            src/solve_command.cc src/solve_aided.cc
-                           src/errormap_command.cc src/errormap_files.cc
-                           src/plot_command.cc src/solution_errors.cc
-                           src/run_command.cc src/run_errormap.cc src/run_report.cc
-                           src/run_figures.cc src/collab_setup.cc
+                           src/errormap_command.cc src/plot_command.cc
+                           src/run_command.cc src/run_print.cc
                            src/agent_command.cc src/server_command.cc src/live_command.cc)
 # The demo's scenario, compiled in so that `canyon demo` needs no file of the checkout.
 set(five_receivers_yaml ${PROJECT_SOURCE_DIR}/scenarios/files/five-receivers.yaml)
@@ -35,15 +33,7 @@ target_compile_definitions(canyon-city PRIVATE CANYON_VERSION="${PROJECT_VERSION
 target_link_libraries(canyon-city PRIVATE canyon_tool_support canyon::gnss canyon::citymodels
                                           canyon::raytrace canyon::sim canyon::scenarios
                                           canyon::aiding canyon::fusion canyon::collab
-                                          canyon::plot
+                                          canyon::plot canyon::pipeline
                                           canyon::dds canyon::agent canyon::server)
-# `canyon run` marks the receivers on a copy of the error map's PNG (the aiding writer has no
-# hook for markers): OpenCV, already loaded by canyon::aiding and canyon::plot.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
-target_include_directories(canyon-city SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(canyon-city PRIVATE ${OpenCV_LIBS})
-# `canyon errormap merge` reads the tiles' JSON metadata with yaml-cpp (JSON is YAML).
-find_package(yaml-cpp REQUIRED)
-target_link_libraries(canyon-city PRIVATE yaml-cpp)
 # `canyon` finds canyon-city next to itself; building one builds both.
 add_dependencies(canyon canyon-city)

@@ -77,6 +77,14 @@ std::optional<std::array<bool, kNumConstellations>> ParseConstellationSet(
   return set;
 }
 
+std::string FormatConstellationSet(const std::array<bool, kNumConstellations>& set) {
+  std::string letters;
+  for (const Constellation c : kAllConstellations) {
+    if (set[Index(c)]) letters += ToRinexLetter(c);
+  }
+  return letters;
+}
+
 int MaxPrn(Constellation c) {
   switch (c) {
     case Constellation::kGps:

@@ -8,8 +8,6 @@
 
 #include <Eigen/Geometry>
 
-#include "canyon/citymodels/generator.h"
-#include "canyon/citymodels/load.h"
 #include "canyon/citymodels/obj_writer.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/orbit.h"
@@ -32,41 +30,10 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 std::optional<citymodels::CityMesh> BuildCity(const Scenario& s,
                                               std::vector<gnss::Diagnostic>& errors,
                                               std::vector<gnss::Diagnostic>& warnings) {
-  const CitySpec& city = s.city;
-  switch (city.source) {
-    case CitySpec::Source::kNone:
-      return std::nullopt;
-    case CitySpec::Source::kGenerated: {
-      citymodels::GeneratorOptions g =
-          citymodels::GeneratorPreset(*citymodels::CityPresetFromString(city.preset));
-      g.origin = *city.origin;
-      g.seed = city.seed;
-      if (city.size_m) g.size_m = *city.size_m;
-      const gnss::LocalEnuFrame frame(g.origin);
-      for (const CitySpec::OpenArea& a : city.open_areas) {
-        const Eigen::Vector3d c = frame.EnuFromEcef(gnss::EcefFromGeodetic(a.centre));
-        g.open_areas.push_back({c.x(), c.y(), a.radius_m, a.max_height_m});
-      }
-      if (const std::string invalid = g.Validate(); !invalid.empty()) {
-        errors.push_back({s.source_path, 0, "city.generate", invalid});
-        return std::nullopt;
-      }
-      return citymodels::GenerateCity(g);
-    }
-    case CitySpec::Source::kFile: {
-      citymodels::LoadOptions load;
-      load.origin = city.origin;
-      load.up_axis = *citymodels::UpAxisFromString(city.up_axis);
-      auto mesh = citymodels::LoadCityModel(city.path, load);
-      warnings.insert(warnings.end(), mesh.warnings.begin(), mesh.warnings.end());
-      if (!mesh.ok()) {
-        errors.insert(errors.end(), mesh.errors.begin(), mesh.errors.end());
-        return std::nullopt;
-      }
-      return std::move(mesh.value);
-    }
-  }
-  return std::nullopt;
+  auto city = citymodels::BuildCity(s.city, s.source_path);
+  errors.insert(errors.end(), city.errors.begin(), city.errors.end());
+  warnings.insert(warnings.end(), city.warnings.begin(), city.warnings.end());
+  return std::move(city.value);
 }
 
 // The navigation data of the span: synthesized, or read from the scenario's RINEX files.

@@ -97,9 +97,9 @@ int RunCityDemo(const DemoArgs& a) {
   }
   scenario.value.seed = a.seed;
   RunArgs run;
-  run.out_dir = a.out_dir;
-  run.threads = a.threads;
-  run.duration_s = a.duration_s;
+  run.run.out_dir = a.out_dir;
+  run.run.threads = a.threads;
+  run.run.duration_s = a.duration_s;
   run.quiet = a.quiet;
   return RunLoadedScenario(scenario.value, run, "canyon demo");
 }

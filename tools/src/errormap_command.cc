@@ -3,7 +3,6 @@
 // separately (--tile i/N) into the whole map. docs/aiding.md, "Predicted error map";
 // docs/cli.md, "canyon errormap".
 #include <malloc.h>
-#include <yaml-cpp/yaml.h>
 
 #include <charconv>
 #include <cmath>
@@ -18,7 +17,9 @@
 #include <vector>
 
 #include "canyon/aiding/errormap.h"
+#include "canyon/aiding/errormap_folder.h"
 #include "canyon/aiding/errormap_io.h"
+#include "canyon/citymodels/city_spec.h"
 #include "canyon/citymodels/generator.h"
 #include "canyon/citymodels/load.h"
 #include "canyon/gnss/constants.h"
@@ -31,7 +32,6 @@
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
 #include "commands.h"
-#include "errormap_files.h"
 #include "report.h"
 
 namespace canyon::tools {
@@ -83,14 +83,15 @@ struct MergeArgs {
 // Inputs.
 
 // --model gen:PRESET[:SEED[:SIZE_M]]; nullopt when `model` is not of that form, a usage message
-// in *error when it is but does not parse.
-std::optional<CitySource> ParseGeneratedModel(const std::string& model, std::string* error) {
+// in *error when it is but does not parse. Its origin is the caller's (--origin).
+std::optional<citymodels::CitySpec> ParseGeneratedModel(const std::string& model,
+                                                        std::string* error) {
   if (model.rfind("gen:", 0) != 0) return std::nullopt;
   std::vector<std::string> parts;
   std::stringstream ss(model.substr(4));
   for (std::string part; std::getline(ss, part, ':');) parts.push_back(part);
-  CitySource c;
-  c.kind = CitySource::Kind::kGenerated;
+  citymodels::CitySpec c;
+  c.source = citymodels::CitySpec::Source::kGenerated;
   if (parts.empty() || parts.size() > 3 || !citymodels::CityPresetFromString(parts[0])) {
     *error = "--model: expected gen:PRESET[:SEED[:SIZE_M]] with PRESET " +
              citymodels::CityPresetNames() + ", got '" + model + "'";
@@ -116,45 +117,6 @@ std::optional<CitySource> ParseGeneratedModel(const std::string& model, std::str
   return c;
 }
 
-// The mesh of a city source at an origin (required for generated cities and origin-less mesh
-// files). Load errors come back located.
-gnss::Parsed<std::optional<citymodels::CityMesh>> BuildMesh(
-    const CitySource& c, const std::optional<gnss::Geodetic>& origin) {
-  gnss::Parsed<std::optional<citymodels::CityMesh>> out;
-  switch (c.kind) {
-    case CitySource::Kind::kNone:
-      return out;
-    case CitySource::Kind::kGenerated: {
-      citymodels::GeneratorOptions g =
-          citymodels::GeneratorPreset(*citymodels::CityPresetFromString(c.preset));
-      g.origin = *origin;
-      g.seed = c.seed;
-      if (c.size_m) g.size_m = *c.size_m;
-      if (const std::string invalid = g.Validate(); !invalid.empty()) {
-        out.errors.push_back({"--model", 0, c.preset, invalid});
-        return out;
-      }
-      out.value = citymodels::GenerateCity(g);
-      return out;
-    }
-    case CitySource::Kind::kFile: {
-      citymodels::LoadOptions load;
-      load.origin = origin;
-      load.up_axis = *citymodels::UpAxisFromString(c.up);
-      load.strict = c.strict;
-      auto mesh = citymodels::LoadCityModel(c.path, load);
-      PrintWarnings(mesh.warnings);
-      if (!mesh.ok()) {
-        out.errors = std::move(mesh.errors);
-        return out;
-      }
-      out.value = std::move(mesh.value);
-      return out;
-    }
-  }
-  return out;
-}
-
 // True when some satellite of `systems` has a valid ephemeris at t.
 bool NavValidAt(const gnss::NavData& nav,
                 const std::array<bool, gnss::kNumConstellations>& systems,
@@ -178,13 +140,14 @@ bool NavValidAt(const gnss::NavData& nav,
 
 // Everything the map is computed from.
 struct MapInputs {
-  CitySource city;
+  citymodels::CitySpec city;
   std::optional<citymodels::CityMesh> mesh;
   std::unique_ptr<raytrace::Scene> scene;
   std::optional<raytrace::FacetSet> facets;
   std::optional<raytrace::EdgeSet> edges;
   gnss::NavData nav;
-  std::string nav_json;  // the metadata's "nav"
+  std::vector<std::string> nav_files;  // the metadata's "nav": the files read,
+  std::string nav_note;                // or how the ephemerides were made
   gnss::Geodetic origin;
   // From the scenario, when one is given (else the defaults).
   std::optional<gnss::GpsTime> start;
@@ -239,9 +202,12 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
     in.facets = std::move(p.facets);
     in.edges = std::move(p.edges);
     in.nav = std::move(p.nav);
-    const ErrorMapSources sources = ScenarioMapSources(s);
-    in.city = sources.city;
-    in.nav_json = sources.nav_json;
+    in.city = s.city;
+    if (s.ephemeris.source == scenarios::EphemerisSpec::Source::kSynthesized) {
+      in.nav_note = "synthesized by the scenario (seed " + std::to_string(s.seed) + ")";
+    } else {
+      in.nav_files = s.ephemeris.files;
+    }
     // The grid's frame: the city's, else --origin, else the scenario's origin or its first
     // receiver's point (at 0 m).
     if (in.mesh && origin) {
@@ -276,12 +242,13 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
     if (auto generated = ParseGeneratedModel(a.model, &usage)) {
       in.city = *generated;
     } else {
-      in.city.kind = CitySource::Kind::kFile;
+      in.city.source = citymodels::CitySpec::Source::kFile;
       in.city.path = a.model;
-      in.city.up = a.up;
+      in.city.up_axis = a.up;
     }
-    in.city.strict = a.strict;
-    auto mesh = BuildMesh(in.city, origin);
+    in.city.origin = origin;
+    auto mesh = citymodels::BuildCity(in.city, "--model", a.strict);
+    PrintWarnings(mesh.warnings);
     errors.insert(errors.end(), mesh.errors.begin(), mesh.errors.end());
     in.mesh = std::move(mesh.value);
     if (in.mesh) in.origin = in.mesh->origin;
@@ -295,11 +262,8 @@ bool ReadInputs(const ErrormapArgs& a, MapInputs& in, int* exit_code) {
     PrintWarnings(nav.warnings);
     errors.insert(errors.end(), nav.errors.begin(), nav.errors.end());
     in.nav = std::move(nav.value);
-    std::string list = "[";
-    for (std::size_t i = 0; i < a.nav_paths.size(); ++i) {
-      list += (i ? ", " : "") + JsonString(a.nav_paths[i]);
-    }
-    in.nav_json = list + "]";
+    in.nav_files = a.nav_paths;
+    in.nav_note.clear();
   }
   if (in.mesh && !in.scene) {
     std::string error;
@@ -373,36 +337,13 @@ std::optional<aiding::ErrorMapTile> ParseTile(const std::string& s) {
   return t;
 }
 
-int WriteOutputs(const std::string& dir,
-                 const aiding::ErrorMap& map,
-                 const citymodels::CityMesh* mesh,
-                 const std::string& metadata,
-                 const std::string& title) {
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) {
-    std::cerr << "error: " << dir << ": cannot create the folder: " << ec.message() << '\n';
-    return kExitCantCreate;
-  }
-  const std::string csv_path = (fs::path(dir) / "errormap.csv").string();
-  std::ofstream csv;
-  if (!OpenOutput(csv_path, csv)) return kExitCantCreate;
-  aiding::WriteErrorMapCsv(csv, map);
-  csv.close();
-  std::ofstream json;
-  const std::string json_path = (fs::path(dir) / "errormap.json").string();
-  if (!OpenOutput(json_path, json)) return kExitCantCreate;
-  json << metadata;
-  json.close();
-  if (!csv || !json) {
-    std::cerr << "error: " << dir << ": write failed\n";
-    return kExitCantCreate;
-  }
-  aiding::ErrorMapPngOptions png;
-  png.title = title;
-  const std::string png_path = (fs::path(dir) / "errormap.png").string();
-  if (const std::string e = aiding::WriteErrorMapPng(map, mesh, png_path, png); !e.empty()) {
-    std::cerr << "error: " << png_path << ": " << e << '\n';
+// The map's folder (aiding/errormap_folder.h); kExitOk or kExitCantCreate after saying why.
+int WriteFolder(const std::string& dir,
+                const aiding::ErrorMap& map,
+                const aiding::ErrorMapMetadata& meta,
+                const citymodels::CityMesh* mesh) {
+  if (const auto e = aiding::WriteErrorMapFolder(dir, map, meta, mesh)) {
+    PrintErrors({*e});
     return kExitCantCreate;
   }
   return kExitOk;
@@ -580,7 +521,7 @@ int RunErrormap(const ErrormapArgs& a) {
   if (!NavValidAt(in.nav, o.systems, o.start) || !NavValidAt(in.nav, o.systems, end)) {
     const std::string where = !a.nav_paths.empty() ? a.nav_paths.front() : a.scenario_path;
     std::cerr << "error: " << where << ": ephemeris: no broadcast ephemeris of "
-              << SystemLetters(o.systems) << " is valid at the start and the end of the window ("
+              << gnss::FormatConstellationSet(o.systems) << " is valid at the start and the end of the window ("
               << gnss::FormatCivil(gnss::CivilFromGpsTime(o.start), 0) << " to "
               << gnss::FormatCivil(gnss::CivilFromGpsTime(end), 0) << " GPST)\n"
               << "canyon errormap: 1 input error(s); no map\n";
@@ -603,22 +544,17 @@ int RunErrormap(const ErrormapArgs& a) {
   const aiding::ErrorMap& map = r.map;
 
   // The metadata.
-  const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
-  ErrorMapSources sources;
-  sources.city = in.city;
-  sources.scenario_path = a.scenario_path;
-  sources.bbox_deg = a.bbox_deg;
-  sources.nav_json = in.nav_json;
-  sources.canyon_version = CANYON_VERSION;
-  const JsonObject meta = ErrorMapMetadata(o, map, sources);
-  const std::string title =
-      "predicted " +
-      std::string(o.spp.method == gnss::SppMethod::kLs ? "LS" : gnss::ToString(o.spp.method)) +
-      " error, " + gnss::FormatCivil(gnss::CivilFromGpsTime(o.start), 0) + " GPST" +
-      (o.window_s > 0.0 ? " + " + JsonNumber(o.window_s) + " s" : std::string()) + ", " +
-      SystemLetters(o.systems);
-  if (const int w =
-          WriteOutputs(a.out_dir, map, in.mesh ? &*in.mesh : nullptr, meta.Block(), title);
+  aiding::ErrorMapMetadata meta = aiding::DescribeErrorMap(o);
+  meta.canyon_version = CANYON_VERSION;
+  meta.city = in.city;
+  meta.scenario_path = a.scenario_path;
+  if (a.bbox_deg.size() == 4) {
+    meta.bbox_deg = {a.bbox_deg[0], a.bbox_deg[1], a.bbox_deg[2], a.bbox_deg[3]};
+  }
+  meta.nav_files = in.nav_files;
+  meta.nav_note = in.nav_note;
+  const std::size_t epochs = aiding::EpochsOf(meta);
+  if (const int w = WriteFolder(a.out_dir, map, meta, in.mesh ? &*in.mesh : nullptr);
       w != kExitOk) {
     return w;
   }
@@ -657,71 +593,27 @@ int RunErrormap(const ErrormapArgs& a) {
 // ---------------------------------------------------------------------------------------------
 // merge
 
-using TileFiles = ErrorMapFiles;
-
-// Reads DIR/errormap.json and DIR/errormap.csv: a tile of a map.
-bool ReadTile(const std::string& dir, TileFiles& t, std::vector<gnss::Diagnostic>& errors) {
-  if (!ReadErrorMapMetadata(dir, t, errors)) return false;
-  aiding::ErrorMap& m = t.map;
-  if (const std::string e = m.tile.Validate(); !e.empty()) {
-    errors.push_back({t.json_path, t.meta["tile"].Mark().line + 1, "tile", e});
-    return false;
-  }
-  std::tie(m.row_begin, m.row_end) = aiding::TileRows(m.grid.NumRows(), m.tile);
-  return ReadErrorMapPoints(t, errors);
-}
-
-// The city of a map's metadata, rebuilt for the PNG (nullopt when it has none or it fails).
-std::optional<citymodels::CityMesh> RebuildCity(const TileFiles& t) {
-  const YAML::Node city = t.meta["city"];
-  if (!city || !city["source"]) return std::nullopt;
-  CitySource c;
-  const std::string source = city["source"].Scalar();
-  if (source == "file") {
-    c.kind = CitySource::Kind::kFile;
-    c.path = city["path"].Scalar();
-    c.up = city["up"] ? city["up"].Scalar() : "z";
-    if (!citymodels::UpAxisFromString(c.up)) return std::nullopt;
-  } else if (source == "generated") {
-    c.kind = CitySource::Kind::kGenerated;
-    c.preset = city["preset"].Scalar();
-    if (!citymodels::CityPresetFromString(c.preset)) return std::nullopt;
-    std::vector<gnss::Diagnostic> ignored;
-    c.seed = static_cast<std::uint64_t>(NumberAt(city["seed"], "city.seed", t.json_path, ignored));
-    if (city["size_m"] && !city["size_m"].IsNull()) {
-      c.size_m = NumberAt(city["size_m"], "city.size_m", t.json_path, ignored);
-    }
-    if (!ignored.empty()) return std::nullopt;
-  } else {
-    return std::nullopt;
-  }
-  auto mesh = BuildMesh(c, t.map.origin);
-  if (!mesh.ok()) return std::nullopt;
-  return std::move(mesh.value);
-}
-
 int RunMerge(const MergeArgs& a) {
   if (a.dirs.empty() || a.out_dir.empty()) {
     std::cerr << "canyon errormap merge: give the tiles' folders and --out DIR\n";
     return kExitUsage;
   }
   std::vector<gnss::Diagnostic> errors;
-  std::vector<TileFiles> tiles(a.dirs.size());
-  for (std::size_t i = 0; i < a.dirs.size(); ++i) ReadTile(a.dirs[i], tiles[i], errors);
+  std::vector<aiding::ErrorMapFolder> tiles;
+  for (const std::string& dir : a.dirs) {
+    auto t = aiding::ReadErrorMapFolder(dir);
+    errors.insert(errors.end(), t.errors.begin(), t.errors.end());
+    tiles.push_back(std::move(t.value));
+  }
   if (errors.empty()) {
-    // Every metadata field but the tile's own must agree: tiles of one command.
+    // Every metadata member but the tile's own must agree: tiles of one command.
     for (std::size_t i = 1; i < tiles.size(); ++i) {
-      for (const auto& member : tiles[0].meta) {
-        const std::string key = member.first.Scalar();
-        if (key == "tile" || key == "summary" || key == "merged_from") continue;
-        const YAML::Node other = tiles[i].meta[key];
-        if (!other || YAML::Dump(other) != YAML::Dump(member.second)) {
-          errors.push_back({tiles[i].json_path,
-                            other ? other.Mark().line + 1 : 0,
-                            key,
-                            "differs from " + tiles[0].json_path +
-                                " (tiles must come from the same command but --tile)"});
-        }
+      for (const std::string& key : aiding::DifferingMembers(tiles[0].metadata, tiles[i].metadata)) {
+        errors.push_back({tiles[i].json_path,
+                          0,
+                          key,
+                          "differs from " + tiles[0].json_path +
+                              " (tiles must come from the same command but --tile)"});
       }
     }
   }
@@ -729,7 +621,7 @@ int RunMerge(const MergeArgs& a) {
   if (errors.empty()) {
     std::vector<aiding::ErrorMap> maps;
     std::vector<std::string> names;
-    for (const TileFiles& t : tiles) {
+    for (const aiding::ErrorMapFolder& t : tiles) {
       maps.push_back(t.map);
       names.push_back(t.json_path);
     }
@@ -742,38 +634,16 @@ int RunMerge(const MergeArgs& a) {
     std::cerr << "canyon errormap merge: " << errors.size() << " error(s); nothing merged\n";
     return kExitDataError;
   }
-  // The metadata of the first tile (one member per line, as JsonObject::Block writes it), with
-  // the whole map's tile and summary, and the tiles merged.
-  JsonObject meta;
-  {
-    std::ifstream in(tiles[0].json_path);
-    for (std::string line; std::getline(in, line);) {
-      if (line.rfind("  \"", 0) != 0) continue;
-      const std::size_t colon = line.find("\": ");
-      if (colon == std::string::npos) continue;
-      const std::string key = line.substr(3, colon - 3);
-      std::string value = line.substr(colon + 3);
-      if (!value.empty() && value.back() == ',') value.pop_back();
-      if (key == "tile") {
-        meta.Add(key, TileJson(merged));
-      } else if (key == "summary") {
-        meta.Add(key, SummaryJson(merged));
-      } else if (key != "merged_from") {
-        meta.Add(key, value);
-      }
-    }
-  }
-  std::string from = "[";
-  for (std::size_t i = 0; i < a.dirs.size(); ++i) from += (i ? ", " : "") + JsonString(a.dirs[i]);
-  meta.Add("merged_from", from + "]");
-  const std::optional<citymodels::CityMesh> mesh = RebuildCity(tiles[0]);
-  if (const int w =
-          WriteOutputs(a.out_dir,
-                       merged,
-                       mesh ? &*mesh : nullptr,
-                       meta.Block(),
-                       "predicted error map, " + std::to_string(a.dirs.size()) + " tiles merged");
-      w != kExitOk) {
+  // The metadata of the first tile, for the whole map, and the city it names rebuilt for the
+  // footprints: the merged folder is the one the map computed at once writes, but for
+  // merged_from.
+  aiding::ErrorMapMetadata meta = tiles[0].metadata;
+  meta.tile = merged.tile;
+  meta.merged_from = a.dirs;
+  auto city = aiding::RebuildCity(tiles[0]);
+  PrintWarnings(city.warnings);
+  const std::optional<citymodels::CityMesh>& mesh = city.value;
+  if (const int w = WriteFolder(a.out_dir, merged, meta, mesh ? &*mesh : nullptr); w != kExitOk) {
     return w;
   }
   if (!a.quiet) {
@@ -784,7 +654,7 @@ int RunMerge(const MergeArgs& a) {
                  merged.grid.NumCols(),
                  merged.grid.NumRows(),
                  a.out_dir.c_str(),
-                 mesh ? "" : " (the city could not be rebuilt: the PNG has no footprints)");
+                 city.ok() ? "" : " (the city could not be rebuilt: the PNG has no footprints)");
   }
   return kExitOk;
 }

@@ -32,7 +32,7 @@
 #include "canyon/gnss/solution_io.h"
 #include "canyon/methods/method.h"
 #include "canyon/scenarios/scenario.h"
-#include "collab_setup.h"
+#include "canyon/pipeline/setup.h"
 #include "commands.h"
 #include "report.h"
 
@@ -196,7 +196,7 @@ std::string CheckUsage(const LiveArgs& a) {
   if (a.threads < 0) return "--threads: must be >= 0 (0 = all hardware threads)";
   if (!(a.prepare_timeout_s > 0.0)) return "--prepare-timeout-s: must be > 0 (s)";
   if (!(a.linger_s >= 0.0)) return "--linger-s: must be >= 0 (s)";
-  if (!LayerOneChoiceFromString(a.layer_one)) {
+  if (!pipeline::LayerOneChoiceFromString(a.layer_one)) {
     return "--layer-one: expected auto, snapshot or fgo, got '" + a.layer_one + "'";
   }
   return "";

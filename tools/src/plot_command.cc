@@ -14,13 +14,25 @@
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/solution_io.h"
+#include "canyon/pipeline/solution_errors.h"
 #include "canyon/plot/plot.h"
 #include "commands.h"
 #include "report.h"
-#include "solution_errors.h"
 
 namespace canyon::tools {
 namespace {
+
+using pipeline::EastNorthScatterChart;
+using pipeline::EpochError;
+using pipeline::ErrorsAgainstTruth;
+using pipeline::ErrorStats;
+using pipeline::HorizontalErrorTimeChart;
+using pipeline::HorizontalStats;
+using pipeline::ReadTruthCsv;
+using pipeline::SolutionErrors;
+using pipeline::Truth;
+using pipeline::TruthOfReceiver;
+using pipeline::TruthRows;
 
 struct PlotErrorsArgs {
   std::vector<double> truth_ecef;  // X Y Z (m)

@@ -1,6 +1,6 @@
 // canyon server (--scenario FILE | --model FILE --origin LAT LON H) [--errormap DIR] ...: the
 // live collaborative-positioning server on DDS (canyon::server::LiveServer) with the solver,
-// scene and error map `canyon run` uses (collab_setup.h, run_errormap.h), so that an epoch
+// scene and error map `canyon run` uses (pipeline/run.h, setup.h, run_map.h), so that an epoch
 // every agent delivered gets the solutions `canyon run` gives it. docs/live.md, docs/cli.md.
 #include <array>
 #include <atomic>
@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "canyon/aiding/errormap_folder.h"
 #include "canyon/citymodels/load.h"
 #include "canyon/collab/collaborative.h"
 #include "canyon/dds/participant.h"
@@ -22,11 +23,11 @@
 #include "canyon/raytrace/scene.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
+#include "canyon/pipeline/run.h"
 #include "canyon/server/live_server.h"
-#include "collab_setup.h"
 #include "commands.h"
 #include "report.h"
-#include "run_errormap.h"
+#include "run_print.h"
 
 namespace canyon::tools {
 namespace {
@@ -100,7 +101,7 @@ std::string CheckUsage(const ServerCliArgs& a) {
            std::to_string(a.max_agents);
   }
   if (a.out_dir.empty()) return "--out: must name a folder";
-  if (!LayerOneChoiceFromString(a.layer_one)) {
+  if (!pipeline::LayerOneChoiceFromString(a.layer_one)) {
     return "--layer-one: expected auto, snapshot or fgo, got '" + a.layer_one + "'";
   }
   return "";
@@ -108,26 +109,13 @@ std::string CheckUsage(const ServerCliArgs& a) {
 
 // The city, its scene and the map the solver needs, whichever way they were given.
 struct ServerCity {
-  std::optional<scenarios::PreparedScenario> prepared;  // --scenario
-  std::optional<citymodels::CityMesh> mesh;             // --model
+  std::optional<pipeline::RunSetup> setup;  // --scenario: prepared as canyon run prepares it
+  std::optional<citymodels::CityMesh> mesh;  // --model
   std::unique_ptr<raytrace::Scene> model_scene;
-  SceneChoice scene;
+  const raytrace::Scene* scene = nullptr;
   aiding::ErrorMap map;
   std::array<bool, gnss::kNumConstellations> systems = gnss::SppOptions{}.systems;
 };
-
-// kExitOk or the exit code after saying why.
-int ReadGivenMap(const std::string& dir, const char* cmd, std::optional<aiding::ErrorMap>& map) {
-  auto m = ReadErrorMapFolder(dir);
-  if (!m.ok()) {
-    PrintErrors(m.errors);
-    std::cerr << cmd << ": " << m.errors.size() << " error(s) in the map of " << dir
-              << "; not started\n";
-    return kExitDataError;
-  }
-  map = std::move(m.value);
-  return kExitOk;
-}
 
 int LoadScenarioCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
   const auto scenario = scenarios::LoadScenarioFile(a.scenario_path);
@@ -137,43 +125,32 @@ int LoadScenarioCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) 
               << "; not started\n";
     return kExitDataError;
   }
-  std::optional<aiding::ErrorMap> map;
-  if (!a.errormap_dir.empty()) {
-    if (const int rc = ReadGivenMap(a.errormap_dir, cmd, map); rc != kExitOk) return rc;
-  }
-  scenarios::RunOptions run_options;
-  run_options.threads = a.threads;
-  run_options.strict = a.strict;
-  auto prepared = scenarios::PrepareScenario(scenario.value, run_options);
-  PrintWarnings(prepared.warnings);
-  if (!prepared.ok()) {
-    PrintErrors(prepared.errors);
-    std::cerr << cmd << ": " << prepared.errors.size() << " error(s) preparing " << a.scenario_path
-              << "; not started\n";
-    return kExitDataError;
-  }
-  city.prepared = std::move(prepared.value);
-  const scenarios::PreparedScenario& p = *city.prepared;
-  for (const std::string& w : p.warnings) std::cerr << cmd << ": warning: " << w << '\n';
-  if (const int rc = ChooseScene(p, map, a.errormap_dir, cmd, city.scene); rc != kExitOk) {
-    return rc;
-  }
-  if (!map) {
-    // As canyon run computes it: over the receivers, the scenario's whole span.
-    std::string text;
-    aiding::ErrorMapOptions options;
-    map = ComputeRunMap(
-        p, city.scene.origin, a.threads, a.quiet, cmd, a.scenario_path, text, options);
-    if (!map) return kExitDataError;
-  }
-  city.map = std::move(*map);
-  city.systems = p.options.systems;
+  // As canyon run prepares it: the scenario, a given map, the scene; without a map, the one
+  // canyon run computes (over the receivers, the scenario's whole span).
+  pipeline::PrepareOptions prepare;
+  prepare.strict = a.strict;
+  prepare.threads = a.threads;
+  prepare.errormap_dir = a.errormap_dir;
+  PrintingObserver observer(cmd, a.quiet);
+  auto setup = pipeline::PrepareRun(scenario.value, prepare, observer);
+  if (!setup.status.ok()) return PrintStatus(setup.status, cmd, "not started");
+  auto map = pipeline::MapForRun(setup.value, a.threads, observer);
+  if (!map.status.ok()) return PrintStatus(map.status, cmd, "not started");
+  city.setup = std::move(setup.value);
+  city.scene = city.setup->scene.scene;
+  city.map = std::move(map.value.map);
+  city.systems = city.setup->prepared.options.systems;
   return kExitOk;
 }
 
 int LoadModelCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
-  std::optional<aiding::ErrorMap> map;
-  if (const int rc = ReadGivenMap(a.errormap_dir, cmd, map); rc != kExitOk) return rc;
+  auto given = aiding::ReadWholeErrorMapFolder(a.errormap_dir);
+  if (!given.ok()) {
+    PrintErrors(given.errors);
+    std::cerr << cmd << ": " << given.errors.size() << " error(s) in the map of "
+              << a.errormap_dir << "; not started\n";
+    return kExitDataError;
+  }
   citymodels::LoadOptions load;
   if (!a.origin.empty()) {
     load.origin = gnss::Geodetic{a.origin[0] * kDegToRad, a.origin[1] * kDegToRad, a.origin[2]};
@@ -195,14 +172,14 @@ int LoadModelCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
     std::cerr << "error: " << a.model_path << ":0: scene: " << error << '\n';
     return kExitDataError;
   }
-  if (const std::string d = OriginMismatch(*map, city.mesh->origin); !d.empty()) {
-    std::cerr << "error: " << (fs::path(a.errormap_dir) / "errormap.json").string()
+  if (const std::string d = pipeline::OriginMismatch(given.value.map, city.mesh->origin);
+      !d.empty()) {
+    std::cerr << "error: " << given.value.json_path
               << ": origin: the map's origin is not the model's: " << d << '\n';
     return kExitDataError;
   }
-  city.scene.scene = city.model_scene.get();
-  city.scene.origin = city.mesh->origin;
-  city.map = std::move(*map);
+  city.scene = city.model_scene.get();
+  city.map = std::move(given.value.map);
   return kExitOk;
 }
 
@@ -247,17 +224,17 @@ int RunServer(const ServerCliArgs& a) {
       a.scenario_path.empty() ? LoadModelCity(a, cmd, city) : LoadScenarioCity(a, cmd, city);
   if (rc != kExitOk) return rc;
 
-  collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
-  // As canyon run chooses it (collab_setup.h): with --scenario, auto is its moving receivers;
+  // As canyon run chooses it (pipeline/setup.h): with --scenario, auto is its moving receivers;
   // with --model, every agent (an agent is a vehicle).
-  ApplyLayerOne(*LayerOneChoiceFromString(a.layer_one),
-                city.prepared ? &city.prepared->scenario.receivers : nullptr,
-                co);
+  const pipeline::LayerOneChoice layer_one = *pipeline::LayerOneChoiceFromString(a.layer_one);
+  collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
+  pipeline::ApplyLayerOne(
+      layer_one, city.setup ? &city.setup->prepared.scenario.receivers : nullptr, co);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
   }
-  auto solver = std::make_shared<collab::CollaborativeSolver>(*city.scene.scene, city.map, co);
+  auto solver = std::make_shared<collab::CollaborativeSolver>(*city.scene, city.map, co);
   server::SolveFunction solve = [solver](std::span<const collab::ReceiverEpochInput> inputs,
                                          const gnss::NavData& nav) {
     return solver->SolveEpoch(inputs, nav);
@@ -305,7 +282,7 @@ int RunServer(const ServerCliArgs& a) {
                  cmd,
                  a.domain,
                  a.transport.c_str(),
-                 MapText(city.map, 0, 0.0).c_str(),
+                 pipeline::MapText(city.map, 0, 0.0).c_str(),
                  layer_one.c_str(),
                  a.out_dir.c_str());
   }

@@ -39,6 +39,8 @@ std::optional<Constellation> ConstellationFromRinexLetter(char letter);
 std::string_view ToString(Constellation c);
 // Parses a set such as "GRECJ" (RINEX letters); nullopt on an unknown letter.
 std::optional<std::array<bool, kNumConstellations>> ParseConstellationSet(std::string_view letters);
+// The letters of a set, in Constellation order ("GR"); ParseConstellationSet reads them back.
+std::string FormatConstellationSet(const std::array<bool, kNumConstellations>& set);
 
 // Highest PRN/slot a constellation uses in RINEX (SBAS PRNs are stored minus 100, as RINEX does).
 int MaxPrn(Constellation c);

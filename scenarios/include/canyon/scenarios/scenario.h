@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "canyon/citymodels/city_spec.h"
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/frames.h"
@@ -21,28 +22,9 @@
 
 namespace canyon::scenarios {
 
-struct CitySpec {
-  enum class Source { kNone, kFile, kGenerated };
-  Source source = Source::kNone;
-  // kFile: the model file (resolved against the scenario's folder), its origin (required for
-  // meshes without a georeference, optional for KML/CityJSON) and up axis ("z" or "y").
-  std::string path;
-  std::optional<gnss::Geodetic> origin;
-  std::string up_axis = "z";
-  // kGenerated: citymodels::GenerateCity preset ("hongkong", "manhattan", "open"), seed and
-  // side of the square area (m), centred on `origin` (required).
-  std::string preset;
-  std::uint64_t seed = 1;
-  std::optional<double> size_m;
-  // Open areas (plazas, parks) left free of buildings, or low-rise districts whose buildings
-  // are no taller than max_height_m (> 0): centre and radius (m).
-  struct OpenArea {
-    gnss::Geodetic centre;
-    double radius_m = 0.0;
-    double max_height_m = 0.0;
-  };
-  std::vector<OpenArea> open_areas;
-};
+// The city (citymodels/city_spec.h: none, a model file, or a generated city with its open
+// areas); kFile paths are resolved against the scenario's folder.
+using CitySpec = citymodels::CitySpec;
 
 struct TimeSpec {
   gnss::GpsTime start;  // GPST

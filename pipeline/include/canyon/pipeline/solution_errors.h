@@ -1,7 +1,6 @@
-// Positioning errors of solution files against a truth, for `canyon plot errors`: the truth as
-// one point or as canyon simulate's truth.csv, the east/north/up error of every epoch in the
-// truth's horizon, the statistics of the horizontal error, and the east/north scatter chart
-// (also `canyon run`'s).
+// Positioning errors of solutions against a truth, for `canyon run` and `canyon plot errors`:
+// the truth as one point or as canyon simulate's truth.csv, the east/north/up error of every
+// epoch in the truth's horizon, the statistics of the horizontal error, and the charts of them.
 #pragma once
 
 #include <cstddef>
@@ -18,7 +17,7 @@
 #include "canyon/gnss/time.h"
 #include "canyon/plot/plot.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 
 // The true position: one point for every epoch, or one per epoch time.
 class Truth {
@@ -73,6 +72,12 @@ struct SolutionErrors {
 };
 SolutionErrors ErrorsAgainstTruth(const gnss::PosFile& pos, const Truth& truth);
 
+// The horizontal error (m) of a position against the truth at `time`, in the truth's horizon;
+// nullopt without either.
+std::optional<double> HorizontalErrorAt(const std::optional<Eigen::Vector3d>& pos_ecef,
+                                        const Truth& truth,
+                                        const gnss::GpsTime& time);
+
 // Horizontal error statistics: mean, median (mean of the middle two for an even count),
 // nearest-rank 95th percentile (the ceil(0.95 n)-th smallest) and maximum; NaN without epochs.
 struct ErrorStats {
@@ -96,4 +101,4 @@ plot::Chart HorizontalErrorTimeChart(plot::ChartOptions options,
                                      const std::vector<std::string>& labels,
                                      const std::vector<const std::vector<EpochError>*>& series);
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

@@ -1,20 +1,17 @@
-#include "run_report.h"
+// The run's files: results.csv, epochs.csv, report.md and the .pos files (run_files.h).
+#include "canyon/pipeline/run_files.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <limits>
 #include <ostream>
 
-#include "canyon/gnss/frames.h"
-#include "canyon/gnss/statistics.h"
+#include "canyon/gnss/solution_io.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // "1.234", or "" for NaN (a method without epochs).
 std::string Fixed3(double v) {
@@ -24,203 +21,18 @@ std::string Fixed3(double v) {
   return buf;
 }
 
-std::string Fixed(double v, int decimals, const char* none = "-") {
+
+std::string ClassName(aiding::ErrorClass c) { return std::string(aiding::ToString(c)); }
+
+std::string Epochs(std::size_t n) { return std::to_string(n) + (n == 1 ? " epoch" : " epochs"); }
+
+}  // namespace
+
+std::string Fixed(double v, int decimals, const char* none) {
   if (!std::isfinite(v)) return none;
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
   return buf;
-}
-
-std::string ClassName(aiding::ErrorClass c) { return std::string(aiding::ToString(c)); }
-
-// The solutions of one method as .pos records (what ErrorsAgainstTruth reads).
-gnss::PosFile AsPosFile(const std::vector<gnss::SppSolution>& solutions) {
-  gnss::PosFile pos;
-  pos.records.reserve(solutions.size());
-  for (const gnss::SppSolution& s : solutions) {
-    gnss::PosRecord r;
-    r.time = s.time;
-    r.rx_pos_ecef = s.rx_pos_ecef;
-    r.quality = 5;
-    r.num_satellites = static_cast<int>(s.used.size());
-    pos.records.push_back(r);
-  }
-  return pos;
-}
-
-MethodStats StatsOf(const ReceiverOutcome& rx, RunMethod method) {
-  MethodStats m;
-  m.method = method;
-  m.errors = ErrorsAgainstTruth(AsPosFile(rx.solutions[Index(method)]), rx.truth).epochs;
-  const ErrorStats s = HorizontalStats(m.errors);
-  m.epochs = s.epochs;
-  m.availability =
-      rx.epochs > 0 ? static_cast<double>(m.epochs) / static_cast<double>(rx.epochs) : 0.0;
-  m.mean_m = s.mean_h_m;
-  m.median_m = s.median_h_m;
-  m.p95_m = s.p95_h_m;
-  m.std_m = kNaN;
-  if (m.epochs == 1) m.std_m = 0.0;
-  if (m.epochs > 1) {
-    double sum_sq = 0.0;
-    for (const EpochError& e : m.errors)
-      sum_sq += (e.error_h_m - m.mean_m) * (e.error_h_m - m.mean_m);
-    m.std_m = std::sqrt(sum_sq / static_cast<double>(m.epochs - 1));
-  }
-  return m;
-}
-
-std::string Epochs(std::size_t n) { return std::to_string(n) + (n == 1 ? " epoch" : " epochs"); }
-
-// The worst class among the most frequent.
-aiding::ErrorClass MostFrequentClass(const std::array<std::size_t, 3>& counts) {
-  std::size_t best = 2;
-  for (std::size_t c = 3; c-- > 0;) {
-    if (counts[c] > counts[best]) best = c;
-  }
-  return static_cast<aiding::ErrorClass>(best);
-}
-
-std::string MethodMeaning(RunMethod m) {
-  switch (m) {
-    case RunMethod::kLs:
-      return "least squares, unweighted (the paper's LS)";
-    case RunMethod::kWlsFde:
-      return "weighted least squares with fault detection and exclusion";
-    case RunMethod::kSdm:
-      return "shadow matching around the wls-fde fix (the wls-fde fix in epochs without a match)";
-    case RunMethod::kSdmNeWls:
-      return "satellites the skymask at the SDM position predicts NLOS excluded, then wls-fde";
-    case RunMethod::kFgo:
-      return "factor graph of pseudoranges, Dopplers and motion over the receiver's last 30 s "
-             "(sliding window, robust losses)";
-    case RunMethod::kSdmFgo:
-      return "fgo with the tracked shadow-matching modes as position factors, checked against "
-             "fgo";
-    case RunMethod::kCpDd2cc:
-      return "every receiver the weighted mean of its own fix and the others' fixes plus their "
-             "DD baselines (no 3D map)";
-    case RunMethod::kCp3dma:
-      return "bad receivers corrected from the good ones' SDM positions plus the DD baselines "
-             "(the paper's method)";
-  }
-  return "";
-}
-
-// The horizontal error of a position against the truth at `time`; nullopt without either.
-std::optional<double> HorizontalError_m(const std::optional<Eigen::Vector3d>& pos_ecef,
-                                        const Truth& truth,
-                                        const gnss::GpsTime& time) {
-  if (!pos_ecef) return std::nullopt;
-  const std::optional<Eigen::Vector3d> t = truth.At(time);
-  if (!t) return std::nullopt;
-  const gnss::LocalEnuFrame frame(gnss::GeodeticFromEcef(*t));
-  return frame.EnuFromEcef(*pos_ecef).head<2>().norm();
-}
-
-// Nearest-rank p95 (the ceil(0.95 n)-th smallest), as HorizontalStats; NaN when empty.
-double P95(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t k = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
-  return v[std::max<std::size_t>(k, 1) - 1];
-}
-
-// The confusions and the corrected epochs of one receiver (ReceiverSummary).
-void ClassesOf(const ReceiverOutcome& rx,
-               const aiding::ErrorClassThresholds& thresholds,
-               ReceiverSummary& s) {
-  std::vector<double> cp_m, own_m;
-  for (const EpochClass& e : rx.epoch_classes) {
-    const auto p = static_cast<std::size_t>(e.predicted_class);
-    if (const auto ls = HorizontalError_m(e.ls_ecef, rx.truth, e.time)) {
-      ++s.classes_vs_ls[p][static_cast<std::size_t>(thresholds.Classify(*ls))];
-    }
-    const auto own = HorizontalError_m(e.layer_one_ecef, rx.truth, e.time);
-    if (own) ++s.classes_vs_layer_one[p][static_cast<std::size_t>(thresholds.Classify(*own))];
-    if (e.cp_3dma != collab::CollabStatus::kCorrected) continue;
-    const auto cp = HorizontalError_m(e.cp_3dma_ecef, rx.truth, e.time);
-    if (!cp || !own) continue;
-    cp_m.push_back(*cp);
-    own_m.push_back(*own);
-  }
-  s.corrected_with_truth = cp_m.size();
-  s.cp_3dma_corrected_median_m = gnss::Median(cp_m);
-  s.cp_3dma_corrected_p95_m = P95(cp_m);
-  s.layer_one_corrected_median_m = gnss::Median(own_m);
-  s.layer_one_corrected_p95_m = P95(own_m);
-}
-
-}  // namespace
-
-std::string_view ToString(RunMethod m) {
-  switch (m) {
-    case RunMethod::kLs:
-      return "ls";
-    case RunMethod::kWlsFde:
-      return "wls-fde";
-    case RunMethod::kSdm:
-      return "sdm";
-    case RunMethod::kSdmNeWls:
-      return "sdm-ne-wls";
-    case RunMethod::kFgo:
-      return "fgo";
-    case RunMethod::kSdmFgo:
-      return "sdm-fgo";
-    case RunMethod::kCpDd2cc:
-      return "cp-dd2cc";
-    case RunMethod::kCp3dma:
-      return "cp-3dma";
-  }
-  return "?";
-}
-
-std::optional<RunMethod> RunMethodFromString(std::string_view name) {
-  for (const RunMethod m : kAllRunMethods) {
-    if (ToString(m) == name) return m;
-  }
-  return std::nullopt;
-}
-
-std::vector<ReceiverSummary> Summarize(const std::vector<ReceiverOutcome>& receivers,
-                                       const std::vector<RunMethod>& methods,
-                                       const aiding::ErrorClassThresholds& thresholds) {
-  std::vector<ReceiverSummary> out;
-  for (const ReceiverOutcome& rx : receivers) {
-    ReceiverSummary s;
-    s.outcome = &rx;
-    for (const RunMethod m : methods) s.methods.push_back(StatsOf(rx, m));
-    s.predicted_class = MostFrequentClass(rx.predicted_class_epochs);
-    s.predicted_error_m = gnss::Median(rx.predicted_errors_m);
-    const MethodStats ls = StatsOf(rx, RunMethod::kLs);  // whether or not LS is reported
-    if (ls.epochs > 0) {
-      s.ls_mean_m = ls.mean_m;
-      s.actual_class = thresholds.Classify(ls.mean_m);
-    }
-    ClassesOf(rx, thresholds, s);
-    out.push_back(std::move(s));
-  }
-  return out;
-}
-
-std::size_t Agreeing(const ReceiverSummary::Confusion& c) { return c[0][0] + c[1][1] + c[2][2]; }
-
-std::size_t Total(const ReceiverSummary::Confusion& c) {
-  std::size_t n = 0;
-  for (const auto& row : c) {
-    for (const std::size_t k : row) n += k;
-  }
-  return n;
-}
-
-std::vector<const ReceiverSummary*> WorstFirst(const std::vector<ReceiverSummary>& summaries) {
-  std::vector<const ReceiverSummary*> order;
-  for (const ReceiverSummary& s : summaries) order.push_back(&s);
-  std::stable_sort(
-      order.begin(), order.end(), [](const ReceiverSummary* a, const ReceiverSummary* b) {
-        return a->predicted_class > b->predicted_class;
-      });
-  return order;
 }
 
 std::string_view ResultsCsvHeader() {
@@ -233,7 +45,7 @@ void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summ
     for (const MethodStats& m : s.methods) {
       char availability[16];
       std::snprintf(availability, sizeof availability, "%.3f", m.availability);
-      out << s.outcome->id << ',' << ToString(m.method) << ',' << m.epochs << ',' << availability
+      out << s.outcome->id << ',' << methods::ToString(m.method) << ',' << m.epochs << ',' << availability
           << ',' << Fixed3(m.mean_m) << ',' << Fixed3(m.std_m) << ',' << Fixed3(m.median_m) << ','
           << Fixed3(m.p95_m) << ',' << aiding::ToString(s.predicted_class) << '\n';
     }
@@ -247,7 +59,7 @@ void WriteEpochsCsv(std::ostream& out,
          "layer_one_class,cp_3dma_status";
   if (!summaries.empty()) {
     for (const MethodStats& m : summaries.front().methods)
-      out << ',' << ToString(m.method) << "_error_m";
+      out << ',' << methods::ToString(m.method) << "_error_m";
   }
   out << '\n';
   const auto class_of = [&](const std::optional<double>& e_m) -> std::string {
@@ -262,8 +74,8 @@ void WriteEpochsCsv(std::ostream& out,
       std::snprintf(time, sizeof time, "%d,%.3f", e.time.Week(), e.time.Tow_s());
       out << rx.id << ',' << time << ',' << collab::ToString(e.layer_one) << ','
           << ClassName(e.predicted_class) << ',' << Fixed3(e.predicted_error_m) << ','
-          << class_of(HorizontalError_m(e.ls_ecef, rx.truth, e.time)) << ','
-          << class_of(HorizontalError_m(e.layer_one_ecef, rx.truth, e.time)) << ','
+          << class_of(HorizontalErrorAt(e.ls_ecef, rx.truth, e.time)) << ','
+          << class_of(HorizontalErrorAt(e.layer_one_ecef, rx.truth, e.time)) << ','
           << collab::ToString(e.cp_3dma);
       for (std::size_t k = 0; k < s.methods.size(); ++k) {
         const std::vector<EpochError>& errors = s.methods[k].errors;
@@ -280,7 +92,7 @@ void WriteEpochsCsv(std::ostream& out,
 void WriteReportMarkdown(std::ostream& out,
                          const RunDescription& run,
                          const std::vector<ReceiverSummary>& summaries,
-                         const std::vector<RunMethod>& methods) {
+                         const std::vector<methods::Method>& methods) {
   out << "# canyon run: " << run.scenario_name << "\n\n";
   if (!run.scenario_description.empty()) out << run.scenario_description << "\n\n";
   out << "- scenario: `" << run.scenario_path << "`\n"
@@ -292,8 +104,8 @@ void WriteReportMarkdown(std::ostream& out,
   if (!run.layer_one.empty()) out << "- layer one: " << run.layer_one << "\n";
   for (const std::string& n : run.notes) out << "- " << n << "\n";
   out << "\nMethods:\n\n";
-  for (const RunMethod m : methods)
-    out << "- `" << ToString(m) << "`: " << MethodMeaning(m) << "\n";
+  for (const methods::Method m : methods)
+    out << "- `" << methods::ToString(m) << "`: " << std::string(methods::Info(m).meaning) << "\n";
 
   out << "\n## Classification (the paper's Table 2)\n\n"
          "The predicted class is the most frequent class of the predicted error map at the "
@@ -347,7 +159,7 @@ void WriteReportMarkdown(std::ostream& out,
     const std::string b = bad ? "**" : "";
     for (const MethodStats& m : s->methods) {
       out << "| " << b << s->outcome->id << b << " | " << b << ClassName(s->predicted_class) << b
-          << " | " << b << ToString(m.method) << b << " | " << b << Fixed(m.mean_m, 2) << b << " | "
+          << " | " << b << methods::ToString(m.method) << b << " | " << b << Fixed(m.mean_m, 2) << b << " | "
           << b << Fixed(m.std_m, 2) << b << " | " << b << Fixed(m.median_m, 2) << b << " | " << b
           << Fixed(m.p95_m, 2) << b << " | " << b << Fixed(m.availability, 3) << b << " |\n";
     }
@@ -429,56 +241,22 @@ void WriteReportMarkdown(std::ostream& out,
   }
 }
 
-void PrintSummaryTable(std::FILE* out, const std::vector<ReceiverSummary>& summaries) {
-  std::size_t w = 8;
-  for (const ReceiverSummary& s : summaries) w = std::max(w, s.outcome->id.size());
-  std::fprintf(out,
-               "%-*s %-6s %-10s %7s %6s %9s %9s %9s %9s\n",
-               static_cast<int>(w),
-               "receiver",
-               "class",
-               "method",
-               "epochs",
-               "avail",
-               "mean_m",
-               "std_m",
-               "median_m",
-               "p95_m");
-  for (const ReceiverSummary* s : WorstFirst(summaries)) {
-    for (const MethodStats& m : s->methods) {
-      std::fprintf(out,
-                   "%-*s %-6s %-10s %7zu %6.3f %9s %9s %9s %9s\n",
-                   static_cast<int>(w),
-                   s->outcome->id.c_str(),
-                   ClassName(s->predicted_class).c_str(),
-                   std::string(ToString(m.method)).c_str(),
-                   m.epochs,
-                   m.availability,
-                   Fixed(m.mean_m, 3).c_str(),
-                   Fixed(m.std_m, 3).c_str(),
-                   Fixed(m.median_m, 3).c_str(),
-                   Fixed(m.p95_m, 3).c_str());
-    }
-  }
-  std::fflush(out);
-}
-
 std::string WritePosFiles(const std::string& dir,
                           const std::vector<ReceiverOutcome>& receivers,
-                          const std::vector<RunMethod>& methods,
+                          const std::vector<methods::Method>& methods,
                           const std::vector<std::string>& info_lines) {
   for (const ReceiverOutcome& rx : receivers) {
-    for (const RunMethod m : methods) {
+    for (const methods::Method m : methods) {
       const std::string path =
-          (std::filesystem::path(dir) / (rx.id + "-" + std::string(ToString(m)) + ".pos")).string();
+          (std::filesystem::path(dir) / (rx.id + "-" + std::string(methods::ToString(m)) + ".pos")).string();
       std::ofstream out(path, std::ios::binary);
       if (!out) return path;
       gnss::PosWriter pos(out);
       std::vector<std::string> info = info_lines;
       info.push_back("receiver  : " + rx.id);
-      info.push_back("method    : " + std::string(ToString(m)) + " (" + MethodMeaning(m) + ")");
+      info.push_back("method    : " + std::string(methods::ToString(m)) + " (" + std::string(methods::Info(m).meaning) + ")");
       pos.WriteHeader(info);
-      for (const gnss::SppSolution& s : rx.solutions[Index(m)]) pos.Write(s);
+      for (const gnss::SppSolution& s : rx.solutions[methods::Index(m)]) pos.Write(s);
       out.close();
       if (!out) return path;
     }
@@ -486,4 +264,4 @@ std::string WritePosFiles(const std::string& dir,
   return "";
 }
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

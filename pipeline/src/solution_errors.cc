@@ -1,4 +1,4 @@
-#include "solution_errors.h"
+#include "canyon/pipeline/solution_errors.h"
 
 #include <algorithm>
 #include <array>
@@ -16,7 +16,7 @@
 #include "canyon/gnss/statistics.h"
 #include "canyon/gnss/time.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 namespace {
 
 std::string_view Trim(std::string_view s) {
@@ -222,6 +222,16 @@ SolutionErrors ErrorsAgainstTruth(const gnss::PosFile& pos, const Truth& truth) 
   return out;
 }
 
+std::optional<double> HorizontalErrorAt(const std::optional<Eigen::Vector3d>& pos_ecef,
+                                        const Truth& truth,
+                                        const gnss::GpsTime& time) {
+  if (!pos_ecef) return std::nullopt;
+  const std::optional<Eigen::Vector3d> t = truth.At(time);
+  if (!t) return std::nullopt;
+  const gnss::LocalEnuFrame frame(gnss::GeodeticFromEcef(*t));
+  return frame.EnuFromEcef(*pos_ecef).head<2>().norm();
+}
+
 ErrorStats HorizontalStats(const std::vector<EpochError>& epochs) {
   ErrorStats s;
   s.epochs = epochs.size();
@@ -328,4 +338,4 @@ plot::Chart EastNorthScatterChart(plot::ChartOptions options,
   return chart;
 }
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

@@ -1,4 +1,4 @@
-#include "run_errormap.h"
+#include "canyon/pipeline/run_map.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,10 +8,8 @@
 #include <vector>
 
 #include "canyon/gnss/constants.h"
-#include "errormap_files.h"
-#include "report.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 namespace {
 
 // Every point a receiver occupies during the run: its static position, or its trajectory's.
@@ -124,76 +122,46 @@ std::string MapText(const aiding::ErrorMap& map, std::size_t epochs, double step
   return s;
 }
 
-std::optional<aiding::ErrorMap> ComputeRunMap(const scenarios::PreparedScenario& p,
-                                              const gnss::Geodetic& origin,
-                                              int threads,
-                                              bool quiet,
-                                              const std::string& cmd,
-                                              const std::string& name,
-                                              std::string& text,
-                                              aiding::ErrorMapOptions& o) {
+gnss::Parsed<RunMap> ComputeRunMap(const scenarios::PreparedScenario& p,
+                                   const gnss::Geodetic& origin,
+                                   int threads,
+                                   const std::string& name,
+                                   const aiding::ErrorMapProgress& progress) {
+  gnss::Parsed<RunMap> out;
   RunMapGeometry geometry;
   if (!p.mesh) geometry.max_points = kOpenSkyMapPoints;
-  o = RunErrorMapOptions(p, origin, geometry, threads);
+  const aiding::ErrorMapOptions o = RunErrorMapOptions(p, origin, geometry, threads);
   if (const std::string invalid = o.Validate(); !invalid.empty()) {
-    std::fprintf(stderr, "error: %s: error map: %s\n", name.c_str(), invalid.c_str());
-    return std::nullopt;
+    out.errors.push_back({name, 0, "error map", invalid});
+    return out;
   }
-  Progress progress(cmd + ": error map", quiet, "points");
-  aiding::ErrorMapResult r =
-      aiding::ComputeErrorMap(o, p.nav, p.city(), [&](std::size_t done, std::size_t total) {
-        progress.Update(done, total);
-      });
-  progress.Finish();
-  const std::size_t epochs = static_cast<std::size_t>(std::floor(o.window_s / o.step_s + 1e-9)) + 1;
-  text = "computed, " + MapText(r.map, epochs, o.step_s) +
-         ", LS positioning, the scenario's propagation models (diffraction " +
-         (o.models.diffraction ? "on" : "off") + "), no noise, receiver model " + o.receiver.name;
-  if (!quiet) {
-    std::fprintf(stderr,
-                 "%s: error map of %zu points (%d x %d at %g m), %zu epoch(s), in %.1f s: good "
-                 "%zu, medium %zu, bad %zu, no fix %zu, inside %zu\n",
-                 cmd.c_str(),
-                 r.stats.points,
-                 r.map.grid.NumCols(),
-                 r.map.grid.NumRows(),
-                 r.map.grid.spacing_m,
-                 epochs,
-                 r.stats.seconds,
-                 r.stats.by_class[0],
-                 r.stats.by_class[1],
-                 r.stats.by_class[2],
-                 r.stats.no_fix,
-                 r.stats.inside_building);
+  aiding::ErrorMapResult r = aiding::ComputeErrorMap(o, p.nav, p.city(), progress);
+  RunMap& m = out.value;
+  m.metadata = aiding::DescribeErrorMap(o);
+  m.metadata.canyon_version = CANYON_VERSION;
+  m.metadata.city = p.scenario.city;
+  m.metadata.scenario_path = name;
+  if (p.scenario.ephemeris.source == scenarios::EphemerisSpec::Source::kSynthesized) {
+    m.metadata.nav_note =
+        "synthesized by the scenario (seed " + std::to_string(p.scenario.seed) + ")";
+  } else {
+    m.metadata.nav_files = p.scenario.ephemeris.files;
   }
-  return std::move(r.map);
+  m.epochs = aiding::EpochsOf(m.metadata);
+  m.text = "computed, " + MapText(r.map, m.epochs, o.step_s) +
+           ", LS positioning, the scenario's propagation models (diffraction " +
+           (o.models.diffraction ? "on" : "off") + "), no noise, receiver model " + o.receiver.name;
+  m.stats = r.stats;
+  m.map = std::move(r.map);
+  return out;
 }
 
-gnss::Parsed<aiding::ErrorMap> ReadErrorMapFolder(const std::string& dir) {
-  gnss::Parsed<aiding::ErrorMap> result;
-  std::vector<gnss::Diagnostic>& errors = result.errors;
-  ErrorMapFiles files;
-  if (!ReadErrorMapMetadata(dir, files, errors)) return result;
-  aiding::ErrorMap& shape = files.map;
-  if (const std::string e = shape.thresholds.Validate(); !e.empty()) {
-    errors.push_back(
-        {files.json_path, files.meta["thresholds_m"].Mark().line + 1, "thresholds_m", e});
-    return result;
-  }
-  if (shape.tile.count != 1 || shape.tile.index != 1) {
-    char buf[160];
-    std::snprintf(buf,
-                  sizeof buf,
-                  "tile %d/%d of a map: give the whole map (canyon errormap merge the tiles)",
-                  shape.tile.index,
-                  shape.tile.count);
-    errors.push_back({files.json_path, files.meta["tile"].Mark().line + 1, "tile", buf});
-    return result;
-  }
-  shape.row_begin = 0;
-  shape.row_end = shape.grid.NumRows();
-  if (ReadErrorMapPoints(files, errors)) result.value = std::move(files.map);
-  return result;
+RunMap GivenRunMap(aiding::ErrorMapFolder folder, const std::string& dir) {
+  RunMap m;
+  m.text = "read from `" + dir + "` (" + MapText(folder.map, 0, 0.0) + ")";
+  m.map = std::move(folder.map);
+  m.metadata = std::move(folder.metadata);
+  return m;
 }
 
 std::string OriginMismatch(const aiding::ErrorMap& map, const gnss::Geodetic& origin) {
@@ -215,4 +183,4 @@ std::string OriginMismatch(const aiding::ErrorMap& map, const gnss::Geodetic& or
   return buf;
 }
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

@@ -1,41 +1,51 @@
-// The solver setup `canyon run` and `canyon server` share (collab_setup.h).
-#include "collab_setup.h"
+// The solver setup `canyon run` and `canyon server` share (setup.h).
+#include "canyon/pipeline/setup.h"
 
 #include <filesystem>
-#include <iostream>
+#include <utility>
 
-#include "commands.h"
-#include "run_errormap.h"
+#include "canyon/pipeline/run_map.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 
-int ChooseScene(const scenarios::PreparedScenario& p,
-                const std::optional<aiding::ErrorMap>& given_map,
-                const std::string& map_dir,
-                const std::string& cmd,
-                SceneChoice& out) {
+Status Status::DataError(std::vector<gnss::Diagnostic> errors, std::string summary) {
+  Status s;
+  s.failure = Failure::kDataError;
+  s.errors = std::move(errors);
+  s.summary = std::move(summary);
+  s.nothing_done = true;
+  return s;
+}
+
+Status ChooseScene(const scenarios::PreparedScenario& p,
+                   const aiding::ErrorMap* given_map,
+                   const std::string& map_dir,
+                   SceneChoice& out) {
   if (p.mesh) {
     out.scene = p.scene.get();
     out.origin = p.mesh->origin;
     if (given_map) {
       if (const std::string d = OriginMismatch(*given_map, out.origin); !d.empty()) {
-        std::cerr << "error: " << (std::filesystem::path(map_dir) / "errormap.json").string()
-                  << ": origin: the map's origin is not the city's: " << d << '\n'
-                  << cmd << ": 1 error in the map of " << map_dir << "; nothing run\n";
-        return kExitDataError;
+        return Status::DataError({{(std::filesystem::path(map_dir) / "errormap.json").string(),
+                                   0,
+                                   "origin",
+                                   "the map's origin is not the city's: " + d}},
+                                 "1 error in the map of " + map_dir);
       }
     }
-    return kExitOk;
+    return {};
   }
   out.origin = given_map ? given_map->origin : OpenSkyOrigin(p);
   std::string error;
   out.empty = EmptyScene(out.origin, &error);
   if (!out.empty) {
-    std::cerr << cmd << ": cannot build the empty scene of an open sky: " << error << '\n';
-    return kExitSoftware;
+    Status s;
+    s.failure = Failure::kSoftware;
+    s.summary = "cannot build the empty scene of an open sky: " + error;
+    return s;
   }
   out.scene = out.empty.get();
-  return kExitOk;
+  return {};
 }
 
 std::string_view ToString(LayerOneChoice c) {
@@ -94,4 +104,4 @@ std::string LayerOneText(const collab::CollabOptions& options,
   return "the factor graph (fgo, sdm-fgo) for " + fgo + "; the snapshot for " + snapshot;
 }
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

@@ -1,6 +1,6 @@
-// The predicted error map of `canyon run` (aiding/errormap.h): computed over the receivers, or
-// read from a folder `canyon errormap` wrote; and the scene the collaborative solver traces
-// skymasks in, an empty one for an open sky. docs/cli.md, "canyon run".
+// The predicted error map of the offline run and the live server (aiding/errormap.h): computed
+// over the scenario's receivers, or read from a folder `canyon errormap` or `canyon run` wrote
+// (aiding/errormap_folder.h); and the empty scene of an open sky. docs/cli.md, "canyon run".
 #pragma once
 
 #include <memory>
@@ -8,13 +8,14 @@
 #include <string>
 
 #include "canyon/aiding/errormap.h"
+#include "canyon/aiding/errormap_folder.h"
 #include "canyon/citymodels/city_mesh.h"
 #include "canyon/gnss/diagnostic.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/scenarios/runner.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 
 // The map over the receivers: their bounding box (every point of a trajectory) plus
 // margin_m on each side, spacing_m apart, at their mean ellipsoidal height, over the run's span
@@ -49,31 +50,33 @@ gnss::Geodetic OpenSkyOrigin(const scenarios::PreparedScenario& prepared);
 // matching predicts every satellite visible, and no satellite is excluded as NLOS.
 std::unique_ptr<raytrace::Scene> EmptyScene(const gnss::Geodetic& origin, std::string* error);
 
-// The map over the receivers (RunErrorMapOptions at RunMapGeometry's defaults, left in `o`;
-// at most kOpenSkyMapPoints without a city), computed with a progress line unless quiet, and
-// its size and class counts on stderr; nullopt after saying why (invalid options, "error:
-// NAME: error map: ..."). `text` says how it was made, for canyon run's report. `cmd` names
-// the program, `name` the scenario in messages. `canyon run` and `canyon server` compute the
-// map alike.
-std::optional<aiding::ErrorMap> ComputeRunMap(const scenarios::PreparedScenario& p,
-                                              const gnss::Geodetic& origin,
-                                              int threads,
-                                              bool quiet,
-                                              const std::string& cmd,
-                                              const std::string& name,
-                                              std::string& text,
-                                              aiding::ErrorMapOptions& o);
+// The map a run positions with, and what its report and metadata say of it.
+struct RunMap {
+  aiding::ErrorMap map;
+  aiding::ErrorMapMetadata metadata;  // computed: from the options and the scenario; read: its own
+  std::string text;                   // how it was made, for report.md
+  std::optional<aiding::ErrorMapStats> stats;  // of a computed map
+  std::size_t epochs = 0;                      // of a computed map
+};
+
+// The map over the receivers (RunErrorMapOptions at RunMapGeometry's defaults; at most
+// kOpenSkyMapPoints without a city), reporting (points done, points) to `progress`. Invalid
+// options are a located error of `name` (the scenario's path): "NAME: error map: ...".
+// `canyon run` and `canyon server` compute the map alike.
+gnss::Parsed<RunMap> ComputeRunMap(const scenarios::PreparedScenario& p,
+                                   const gnss::Geodetic& origin,
+                                   int threads,
+                                   const std::string& name,
+                                   const aiding::ErrorMapProgress& progress);
+
+// A map read from `dir` (aiding::ReadWholeErrorMapFolder), for the run: its text says so.
+RunMap GivenRunMap(aiding::ErrorMapFolder folder, const std::string& dir);
 
 // "50 x 40 points 4 m apart over east -60..140 m, north ... at 1.5 m height[, N epoch(s)
 // every S s]" (epochs when > 0), for messages and the report.
 std::string MapText(const aiding::ErrorMap& map, std::size_t epochs, double step_s);
 
-// DIR/errormap.json (its grid, origin, height, thresholds, tile) and DIR/errormap.csv as
-// `canyon errormap` writes them; one whole map (tile 1/1, else an error: merge the tiles
-// first). Errors located in the two files.
-gnss::Parsed<aiding::ErrorMap> ReadErrorMapFolder(const std::string& dir);
-
 // "" when the map's origin is `origin` (1e-9 rad, 1 mm), else what differs, for a message.
 std::string OriginMismatch(const aiding::ErrorMap& map, const gnss::Geodetic& origin);
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline

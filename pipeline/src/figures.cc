@@ -1,4 +1,4 @@
-#include "run_figures.h"
+#include "canyon/pipeline/figures.h"
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -14,7 +14,7 @@
 #include "canyon/gnss/frames.h"
 #include "canyon/plot/plot.h"
 
-namespace canyon::tools {
+namespace canyon::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
@@ -36,7 +36,7 @@ plot::Chart ErrorsChart(const ReceiverSummary& s) {
   std::vector<std::string> labels;
   std::vector<const std::vector<EpochError>*> series;
   for (const MethodStats& m : s.methods) {
-    labels.push_back(std::string(ToString(m.method)));
+    labels.push_back(std::string(methods::ToString(m.method)));
     series.push_back(&m.errors);
   }
   plot::Chart chart = HorizontalErrorTimeChart(std::move(options), labels, series);
@@ -52,7 +52,7 @@ plot::Chart ScatterChart(const ReceiverSummary& s) {
   std::vector<const std::vector<EpochError>*> series;
   for (const MethodStats& m : s.methods) {
     if (std::isfinite(m.p95_m)) radius_m = std::max(radius_m, 1.2 * m.p95_m);
-    labels.emplace_back(ToString(m.method));
+    labels.emplace_back(methods::ToString(m.method));
     series.push_back(&m.errors);
   }
   plot::Chart chart = EastNorthScatterChart(std::move(options), radius_m, labels, series);
@@ -104,21 +104,19 @@ std::string WriteReceiverFigures(const std::string& dir,
   return "";
 }
 
-std::string WriteMapFigures(const aiding::ErrorMap& map,
-                            const citymodels::CityMesh* mesh,
-                            const std::vector<MapMarker>& markers,
-                            const std::string& title,
-                            const std::string& map_png_path,
-                            const std::string& marked_png_path) {
+int MapCellPx(const aiding::ErrorMap& map) {
+  return std::max(1,
+                  aiding::ErrorMapPngOptions{}.max_map_px /
+                      std::max(map.grid.NumCols(), map.grid.NumRows()));
+}
+
+std::string WriteMarkedMap(const aiding::ErrorMap& map,
+                           const std::vector<MapMarker>& markers,
+                           const std::string& map_png_path,
+                           const std::string& marked_png_path) {
   const int cols = map.grid.NumCols(), rows = map.grid.NumRows();
-  aiding::ErrorMapPngOptions png;
-  png.title = title;
-  png.cell_px = std::max(1, png.max_map_px / std::max(cols, rows));
-  if (const std::string e = aiding::WriteErrorMapPng(map, mesh, map_png_path, png); !e.empty()) {
-    return map_png_path + ": " + e;
-  }
   cv::Mat image = cv::imread(map_png_path, cv::IMREAD_COLOR);
-  const int k = png.cell_px;
+  const int k = MapCellPx(map);
   const std::optional<cv::Point> at = image.empty() ? std::nullopt : FindMapOrigin(image, cols * k);
   if (!at) return map_png_path + ": cannot find the map in the image to mark the receivers";
   const gnss::LocalEnuFrame frame(map.origin);
@@ -150,4 +148,4 @@ std::string WriteMapFigures(const aiding::ErrorMap& map,
   return "";
 }
 
-}  // namespace canyon::tools
+}  // namespace canyon::pipeline
