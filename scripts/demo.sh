@@ -5,4 +5,4 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 "$root/scripts/setup.sh"
 "$root/scripts/build.sh" canyon
 cd "$root"
-exec "$root/build/tools/canyon" demo --out-dir "$root/build/demo" "$@"
+exec "$root/build/tools/canyon" demo --out "$root/build/demo" "$@"

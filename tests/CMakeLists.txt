@@ -67,3 +67,7 @@ add_dependencies(server_server_cli_test canyon canyon-city)
 canyon_add_tests(live canyon::dds canyon::scenarios)
 canyon_add_tests(plot canyon::plot)
 canyon_add_tests(tools canyon::gnss canyon::citymodels)
+# The error map's metadata read as JSON.
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(tools_errormap_cli_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(live_run_errormap_test PRIVATE nlohmann_json::nlohmann_json)

@@ -168,7 +168,7 @@ Json MetadataJson(const ErrorMapMetadata& m, const ErrorMap* map) {
 // The line (1-based) of the key of member `path` ("thresholds_m.good_below"): each component's
 // "key": searched after the previous one's; 0 when not found. The files canyon writes have
 // each top-level key once, so this names the member's own line.
-int LineOf(const std::string& text, const std::string& path) {
+int LineOfKey(const std::string& text, const std::string& path) {
   std::size_t at = 0;
   std::size_t start = 0;
   while (start <= path.size()) {
@@ -208,7 +208,7 @@ class Reader {
   }
 
   void Error(const std::string& path, const std::string& message) {
-    errors_.push_back({name_, LineOf(text_, path), path, message});
+    errors_.push_back({name_, LineOfKey(text_, path), path, message});
   }
 
   // A required finite number.
@@ -318,6 +318,10 @@ citymodels::CitySpec ReadCity(Reader& r) {
 
 }  // namespace
 
+int JsonMemberLine(const std::string& text, const std::string& path) {
+  return LineOfKey(text, path);
+}
+
 ErrorMapMetadata DescribeErrorMap(const ErrorMapOptions& o) {
   ErrorMapMetadata m;
   m.origin = o.origin;
@@ -376,7 +380,7 @@ gnss::Parsed<ErrorMapMetadata> ParseErrorMapJson(const std::string& text, const 
   if (!format || !format->is_string() ||
       (*format != kErrorMapFormat && *format != kErrorMapFormatV1)) {
     out.errors.push_back({name,
-                          LineOf(text, "format"),
+                          LineOfKey(text, "format"),
                           "format",
                           std::string("expected \"") + kErrorMapFormat + "\" (or \"" +
                               kErrorMapFormatV1 + "\")"});
@@ -507,6 +511,7 @@ gnss::Parsed<ErrorMapFolder> ReadErrorMapFolder(const std::string& dir) {
     return out;
   }
   auto meta = ParseErrorMapJson(json, f.json_path);
+  f.json_text = std::move(json);
   if (!meta.ok()) {
     out.errors = std::move(meta.errors);
     return out;

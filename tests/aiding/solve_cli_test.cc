@@ -122,7 +122,7 @@ class SolveAidedCliOnDemoFiles : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = testing::MakeTempDir("aided-cli-demo");
     const auto r =
-        RunCommand(Canyon("demo --open-sky --duration-s 30 --out-dir " + Quoted(dir_.string())));
+        RunCommand(Canyon("demo --open-sky --duration-s 30 --out " + Quoted(dir_.string())));
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   static fs::path dir_;

@@ -59,7 +59,7 @@ const Drive& Shared() {
     for (const sim::ReceiverRun& r : d->run.receivers) {
       for (const sim::ReceiverTruth& t : r.truth) d->truth_ecef[r.id].push_back(t.pos_ecef);
     }
-    // canyon run's map (tools/src/run_errormap.cc) made coarser: 12 m instead of 4 m, one epoch
+    // canyon run's map (pipeline/src/run_map.cc) made coarser: 12 m instead of 4 m, one epoch
     // in the middle of the drive instead of three, over the loops plus 20 m.
     const gnss::LocalEnuFrame frame(d->p.mesh->origin);
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e9), hi = -lo;

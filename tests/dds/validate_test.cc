@@ -320,7 +320,7 @@ TEST(DdsValidate, Solutions) {
   EXPECT_EQ(ValidateSolution(s), "predicted_class = 3, must be 0..2");
   s.predicted_class(0);
   s.methods().resize(kMethodSolutionCapacity + 1);
-  EXPECT_EQ(ValidateSolution(s), "methods: more than 8");
+  EXPECT_EQ(ValidateSolution(s), "methods: more than 16");
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "live_test_support.h"
 #include "run_command.h"
@@ -27,11 +28,12 @@ TEST(RunErrormapTest, ASecondRunOnTheFirstRunsMapGivesTheSameResults) {
   ASSERT_TRUE(fs::exists(fs::path(a) / "errormap.json"));
   ASSERT_TRUE(fs::exists(fs::path(a) / "errormap.csv"));
   const std::string json = ReadWholeFile(fs::path(a) / "errormap.json");
-  EXPECT_NE(json.find("\"format\": \"canyon errormap metadata 1\""), std::string::npos) << json;
-  EXPECT_NE(json.find("\"city\": {\"source\": \"generated\", \"preset\": \"hongkong\""),
-            std::string::npos)
-      << json;
-  EXPECT_NE(json.find("\"window_s\": 5,"), std::string::npos) << json;
+  const nlohmann::json meta = nlohmann::json::parse(json);
+  EXPECT_EQ(meta["format"], "canyon errormap metadata 2");
+  EXPECT_EQ(meta["city"]["source"], "generated");
+  EXPECT_EQ(meta["city"]["preset"], "hongkong");
+  EXPECT_EQ(meta["city"]["open_areas"].size(), 3u);
+  EXPECT_EQ(meta["window_s"], 5.0);
 
   const CommandResult second =
       RunCommand(Canyon("run " + scenario + " --duration-s 5 --threads 2 --errormap " + Quoted(a) +

@@ -173,7 +173,8 @@ TEST(EpochAssemblerTest, AnAgentMissingAtTheDeadlineIsNamed) {
 }
 
 TEST(EpochAssemblerTest, TimeTagsWithinFiftyMillisecondsOfTheEarliestAreOneEpoch) {
-  // canyon run's GroupEpochs: a group takes the epochs within 0.05 s of its earliest.
+  // collab::EpochGroups' rule, canyon run's: a group takes the epochs within 0.05 s of its
+  // earliest.
   EpochAssembler as(Options(/*expected=*/4));
   as.Add(Sample("B", 0.030, 1.0), 1.0);  // arrives first, but is not the earliest
   as.Add(Sample("A", 0.000, 1.0), 1.0);

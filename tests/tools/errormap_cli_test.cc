@@ -1,6 +1,6 @@
 // `canyon errormap` and `canyon errormap merge` run as a user runs them: the outputs of the
 // five-receivers scenario, four tiles merged equal to the map computed at once (byte for byte,
-// on any thread count), a generated city given on the command line equal to the scenario's, an
+// the PNG's footprints of the city with its open areas included, on any thread count), a generated city given on the command line equal to the scenario's, an
 // open sky all good, and exit codes with located messages on bad input.
 #include <unistd.h>
 
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "run_command.h"
 #include "test_paths.h"
@@ -43,7 +44,7 @@ class ErrormapCli : public ::testing::Test {
   std::string Nav() {
     const std::string nav = Path("gr.nav");
     const auto r =
-        RunCommand(Canyon("ephemeris synth --start \"2020-06-03 03:00:00\" --hours 1 "
+        RunCommand(Canyon("ephemeris synth --start \"2020-06-03 03:00:00\" --duration-s 3600 "
                           "--systems GR --seed 1 --out " +
                           nav));
     EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -94,20 +95,29 @@ TEST_F(ErrormapCli, WritesTheCsvPngAndMetadataAndTilesMergeToTheSameBytes) {
   }
   EXPECT_GT(inside, 0);
   EXPECT_GT(fixed, 0);
-  const std::string meta = ReadWholeFile(dir_ / "whole" / "errormap.json");
-  for (const char* key :
-       {"\"canyon_version\": \"",
-        "\"city\": {\"source\": \"generated\", \"preset\": \"hongkong\", "
-        "\"seed\": 1735, \"size_m\": 600}",
-        "\"time_gpst\": \"2020/06/03 03:00:00.000\"",
-        "\"window_s\": 20",
-        "\"spacing_m\": 4",
-        "\"tile\": {\"index\": 1, \"count\": 1, \"row_begin\": 0, \"row_end\": 15}",
-        "\"thresholds_m\": {\"good_below\": 5, \"bad_above\": 15}",
-        "\"systems\": \"GR\"",
-        "\"area_enu_m\": {\"west\": -40, \"south\": -30, \"east\": 40, \"north\": 30}"}) {
-    EXPECT_NE(meta.find(key), std::string::npos) << key << "\n" << meta;
-  }
+  const nlohmann::json meta = nlohmann::json::parse(ReadWholeFile(dir_ / "whole" / "errormap.json"));
+  EXPECT_EQ(meta["format"], "canyon errormap metadata 2");
+  EXPECT_TRUE(meta["canyon_version"].is_string());
+  // The whole city spec of the scenario, open areas included.
+  const nlohmann::json& city = meta["city"];
+  EXPECT_EQ(city["source"], "generated");
+  EXPECT_EQ(city["preset"], "hongkong");
+  EXPECT_EQ(city["seed"], 1735);
+  EXPECT_EQ(city["size_m"], 600.0);
+  ASSERT_EQ(city["open_areas"].size(), 3u);
+  EXPECT_EQ(city["open_areas"][1]["radius_m"], 300.0);
+  EXPECT_EQ(city["open_areas"][1]["max_height_m"], 15.0);
+  EXPECT_NEAR(city["open_areas"][0]["centre"]["lat_deg"].get<double>(), 22.298073, 1e-12);
+  EXPECT_NEAR(city["origin"]["lon_deg"].get<double>(), 114.179160, 1e-12);
+  EXPECT_EQ(meta["time_gpst"], "2020/06/03 03:00:00.000");
+  EXPECT_EQ(meta["window_s"], 20.0);
+  EXPECT_EQ(meta["spacing_m"], 4.0);
+  EXPECT_EQ(meta["tile"],
+            (nlohmann::json{{"index", 1}, {"count", 1}, {"row_begin", 0}, {"row_end", 15}}));
+  EXPECT_EQ(meta["thresholds_m"], (nlohmann::json{{"good_below", 5.0}, {"bad_above", 15.0}}));
+  EXPECT_EQ(meta["systems"], "GR");
+  EXPECT_EQ(meta["area_enu_m"],
+            (nlohmann::json{{"west", -40.0}, {"south", -30.0}, {"east", 40.0}, {"north", 30.0}}));
 
   std::string tiles;
   for (int i = 1; i <= 4; ++i) {
@@ -127,17 +137,18 @@ TEST_F(ErrormapCli, WritesTheCsvPngAndMetadataAndTilesMergeToTheSameBytes) {
   EXPECT_TRUE(ReadWholeFile(dir_ / "merged" / "errormap.csv") ==
               ReadWholeFile(dir_ / "whole" / "errormap.csv"))
       << "the merged CSV differs from the map computed at once";
-  EXPECT_TRUE(fs::exists(dir_ / "merged" / "errormap.png"));
-  const std::string merged_meta = ReadWholeFile(dir_ / "merged" / "errormap.json");
-  EXPECT_NE(merged_meta.find("\"tile\": {\"index\": 1, \"count\": 1, \"row_begin\": 0, "
-                             "\"row_end\": 15}"),
-            std::string::npos)
-      << merged_meta;
-  EXPECT_NE(merged_meta.find("\"merged_from\": ["), std::string::npos) << merged_meta;
-  // The summaries agree.
-  const auto summary = [](const std::string& m) { return m.substr(m.find("\"summary\"")); };
-  EXPECT_EQ(summary(merged_meta).substr(0, summary(merged_meta).find('}')),
-            summary(meta).substr(0, summary(meta).find('}')));
+  // The PNG too, footprints included: the merge rebuilds the city from the metadata's spec
+  // (its open areas with it) and titles the map as the map computed at once.
+  EXPECT_TRUE(ReadWholeFile(dir_ / "merged" / "errormap.png") ==
+              ReadWholeFile(dir_ / "whole" / "errormap.png"))
+      << "the merged PNG differs from the map computed at once";
+  // And the metadata, but for the tiles it was merged from.
+  nlohmann::json merged_meta =
+      nlohmann::json::parse(ReadWholeFile(dir_ / "merged" / "errormap.json"));
+  ASSERT_TRUE(merged_meta.contains("merged_from"));
+  EXPECT_EQ(merged_meta["merged_from"].size(), 4u);
+  merged_meta.erase("merged_from");
+  EXPECT_EQ(merged_meta, meta);
 }
 
 // The scenario's generated city as `canyon simulate` writes it (city.obj, origin in its header)
@@ -152,7 +163,7 @@ TEST_F(ErrormapCli, TheSimulatedCityModelOnTheCommandLineGivesTheScenariosMap) {
   ASSERT_TRUE(fs::exists(dir_ / "sim" / "city.obj"));
   const auto generated = RunCommand(
       Canyon("errormap -q --model " + Path("sim") + "/city.obj --systems GR --nav " + Nav() +
-             " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("gen")));
+             " --start \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("gen")));
   ASSERT_EQ(generated.exit_code, 0) << generated.err;
   const auto a = CsvRows(dir_ / "scenario" / "errormap.csv");
   const auto b = CsvRows(dir_ / "gen" / "errormap.csv");
@@ -167,7 +178,7 @@ TEST_F(ErrormapCli, TheSimulatedCityModelOnTheCommandLineGivesTheScenariosMap) {
 
 TEST_F(ErrormapCli, OpenSkyIsGoodEverywhere) {
   const auto r = RunCommand(Canyon("errormap --origin 22.3 114.17 5 --nav " + Nav() +
-                                   " --time \"2020-06-03 03:10:00\" --bbox-deg 114.1695 22.2995 "
+                                   " --start \"2020-06-03 03:10:00\" --bbox-deg 114.1695 22.2995 "
                                    "114.1705 22.3005 --spacing-m 25 --out " +
                                    Path("open")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -184,7 +195,7 @@ TEST_F(ErrormapCli, OpenSkyIsGoodEverywhere) {
   // Without the expected noise, the noise-free error of an open sky: the 1 mm rounding.
   const auto bias = RunCommand(Canyon("errormap -q --no-expected-noise --origin 22.3 114.17 5 "
                                       "--nav " + Nav() +
-                                      " --time \"2020-06-03 03:10:00\" --bbox-deg 114.1695 "
+                                      " --start \"2020-06-03 03:10:00\" --bbox-deg 114.1695 "
                                       "22.2995 114.1705 22.3005 --spacing-m 25 --out " +
                                       Path("open-bias")));
   ASSERT_EQ(bias.exit_code, 0) << bias.err;
@@ -193,8 +204,9 @@ TEST_F(ErrormapCli, OpenSkyIsGoodEverywhere) {
   for (std::size_t i = 1; i < bias_rows.size(); ++i) {
     EXPECT_LT(std::stod(bias_rows[i][7]), 0.01) << i;
   }
-  EXPECT_NE(ReadWholeFile(dir_ / "open-bias" / "errormap.json").find("\"expected_noise\": false"),
-            std::string::npos);
+  EXPECT_EQ(nlohmann::json::parse(ReadWholeFile(dir_ / "open-bias" / "errormap.json"))
+                ["expected_noise"],
+            false);
   EXPECT_NE(r.err.find("inside buildings 0, fix " + std::to_string(rows.size() - 1) + " (good " +
                        std::to_string(rows.size() - 1)),
             std::string::npos)
@@ -227,7 +239,7 @@ TEST_F(ErrormapCli, BadInputIsLocatedAndExits65) {
   std::ofstream(dir_ / "broken.nav") << nav;
   const auto bad_nav =
       RunCommand(Canyon("errormap --origin 22.3 114.17 0 --nav " + Path("broken.nav") +
-                        " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
+                        " --start \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
   EXPECT_EQ(bad_nav.exit_code, 65) << bad_nav.err;
   EXPECT_NE(bad_nav.err.find("error: " + (dir_ / "broken.nav").string() + ":"), std::string::npos)
       << bad_nav.err;
@@ -235,7 +247,7 @@ TEST_F(ErrormapCli, BadInputIsLocatedAndExits65) {
   // Ephemerides of another day.
   const auto other_day =
       RunCommand(Canyon("errormap --origin 22.3 114.17 0 --nav " + good_nav +
-                        " --time \"2020-06-05 03:00:00\"" + kArea + " --out " + Path("o")));
+                        " --start \"2020-06-05 03:00:00\"" + kArea + " --out " + Path("o")));
   EXPECT_EQ(other_day.exit_code, 65) << other_day.err;
   EXPECT_NE(other_day.err.find(": ephemeris: no broadcast ephemeris of GR is valid at the start "
                                "and the end of the window (2020/06/05 03:00:00 to 2020/06/05 "
@@ -248,7 +260,7 @@ TEST_F(ErrormapCli, BadInputIsLocatedAndExits65) {
                                      "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n";
   const auto model =
       RunCommand(Canyon("errormap --model " + Path("bad.obj") + " --nav " + good_nav +
-                        " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
+                        " --start \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
   EXPECT_EQ(model.exit_code, 65) << model.err;
   EXPECT_NE(model.err.find("error: " + (dir_ / "bad.obj").string()), std::string::npos)
       << model.err;
@@ -268,21 +280,21 @@ TEST_F(ErrormapCli, UsageErrorsExit64AndMissingFiles66) {
             std::string::npos)
       << tile.err;
   const auto time = RunCommand(Canyon("errormap --origin 22.3 114.17 0 --nav " + nav +
-                                      " --time 2020-06-03" + kArea + " --out " + Path("o")));
+                                      " --start 2020-06-03" + kArea + " --out " + Path("o")));
   EXPECT_EQ(time.exit_code, 64);
-  EXPECT_NE(time.err.find("--time: expected \"YYYY-MM-DD hh:mm:ss\" (GPST), got '2020-06-03'"),
+  EXPECT_NE(time.err.find("--start: expected \"YYYY-MM-DD hh:mm:ss\" (GPST), got '2020-06-03'"),
             std::string::npos)
       << time.err;
   const auto generated =
       RunCommand(Canyon("errormap --model gen:paris --origin 22.3 114.17 0 "
                         "--nav " +
-                        nav + " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
+                        nav + " --start \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
   EXPECT_EQ(generated.exit_code, 64);
   EXPECT_NE(generated.err.find("--model: expected gen:PRESET[:SEED[:SIZE_M]]"), std::string::npos)
       << generated.err;
   const auto missing =
       RunCommand(Canyon("errormap --model " + Path("absent.obj") + " --nav " + nav +
-                        " --time \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
+                        " --start \"2020-06-03 03:00:00\"" + kArea + " --out " + Path("o")));
   EXPECT_EQ(missing.exit_code, 66);
   EXPECT_NE(missing.err.find("absent.obj: no such file"), std::string::npos) << missing.err;
 }

@@ -325,7 +325,7 @@ TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
 
   // A map of another origin: exit 65, located in its metadata.
   const fs::path other = root / "other-map", nav = root / "gr.nav";
-  ASSERT_EQ(RunCommand(Canyon("ephemeris synth --start \"2020-06-03 03:00:00\" --hours 1 "
+  ASSERT_EQ(RunCommand(Canyon("ephemeris synth --start \"2020-06-03 03:00:00\" --duration-s 3600 "
                               "--systems GR --out " +
                               Quoted(nav.string())))
                 .exit_code,
@@ -334,7 +334,7 @@ TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
       RunCommand(Canyon("errormap --model gen:hongkong:1735:600 --origin 22.3 114.18 0 "
                         "--nav " +
                         Quoted(nav.string()) +
-                        " --time \"2020-06-03 03:00:00\" --area -20 -20 20 20 "
+                        " --start \"2020-06-03 03:00:00\" --area -20 -20 20 20 "
                         "--spacing-m 20 -q --out " +
                         Quoted(other.string())));
   ASSERT_EQ(o.exit_code, 0) << o.err;
@@ -354,7 +354,7 @@ TEST_F(RunCli, DemoIsRunOnTheBuiltInFiveReceivers) {
   ASSERT_EQ(runs_[0].exit_code, 0) << runs_[0].err;
   const fs::path dir = root_ / "demo";
   const auto r = RunCommand(
-      Canyon("demo --out-dir " + Quoted(dir.string()) + " --duration-s 20 --threads 2 -q"));
+      Canyon("demo --out " + Quoted(dir.string()) + " --duration-s 20 --threads 2 -q"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.out.rfind("canyon demo: five-receivers, 5 receiver(s), 21 epochs from "

@@ -37,7 +37,7 @@ TEST(SkymaskCliRealData, TstModelAgainstTheCourseSkymask) {
   // The point of the AAE6102 course skymask, from the OBJ conversion of the TST KML, whose
   // header names its origin.
   const auto r = RunCommand(Canyon("skymask --model " + Quoted(testing::SharedDataPath(model)) +
-                                   " --lat 22.2998974 --lon 114.1777367 --height 4.89 --out " +
+                                   " --lat 22.2998974 --lon 114.1777367 --height-m 4.89 --out " +
                                    Quoted(out.string())));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::vector<std::vector<std::string>> rows = testing::CsvRows(out);

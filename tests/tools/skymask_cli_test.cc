@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "box_obj.h"
 #include "canyon/gnss/constants.h"
 #include "run_command.h"
 #include "test_paths.h"
@@ -50,16 +51,8 @@ class SkymaskCli : public ::testing::Test {
   void SetUp() override {
     dir_ = fs::temp_directory_path() / ("canyon-skymask-cli-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
-    // A box 10 m east of the origin (west face x = 10, y in [-50, 50]), 30 m high, as an OBJ
-    // whose header names its origin the way kml2obj.py and canyon's OBJ writer do.
-    std::ofstream obj(dir_ / "box.obj");
-    obj << "# local ENU frame: x=East y=North z=Up [m]; origin lat0=22.3 lon0=114.17 h=0 "
-           "(WGS84 ellipsoid)\n"
-           "o box\n"
-           "v 10 -50 0\nv 40 -50 0\nv 40 50 0\nv 10 50 0\n"
-           "v 10 -50 30\nv 40 -50 30\nv 40 50 30\nv 10 50 30\n"
-           "f 1 4 8\nf 1 8 5\nf 2 3 7\nf 2 7 6\nf 1 2 6\nf 1 6 5\nf 4 3 7\nf 4 7 8\n"
-           "f 5 6 7\nf 5 7 8\n";
+    // A box 10 m east of the origin (west face x = 10, y in [-50, 50]), 30 m high.
+    testing::WriteBoxObj(dir_ / "box.obj");
   }
   void TearDown() override { fs::remove_all(dir_); }
   std::string Path(const std::string& name) const { return Quoted((dir_ / name).string()); }
@@ -69,7 +62,7 @@ class SkymaskCli : public ::testing::Test {
 
 TEST_F(SkymaskCli, PointSkymaskMatchesTheClosedFormAndDrawsAPng) {
   const auto r = RunCommand(Canyon("skymask --model " + Path("box.obj") +
-                                   " --lat 22.3 --lon 114.17 --height 1.5 --out " +
+                                   " --lat 22.3 --lon 114.17 --height-m 1.5 --out " +
                                    Path("one.csv") + " --png " + Path("one.png")));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("1 point(s), 10 triangles"), std::string::npos) << r.err;
@@ -92,7 +85,7 @@ TEST_F(SkymaskCli, PointSkymaskMatchesTheClosedFormAndDrawsAPng) {
 
 TEST_F(SkymaskCli, GridLinesEqualSinglePoints) {
   const auto grid = RunCommand(Canyon("skymask -q --model " + Path("box.obj") +
-                                      " --enu-area -5 -5 5 5 --grid-spacing 5 --height 1.5"
+                                      " --enu-area -5 -5 5 5 --spacing-m 5 --height-m 1.5"
                                       " --threads 2 --out " +
                                       Path("grid.csv")));
   ASSERT_EQ(grid.exit_code, 0) << grid.err;
@@ -101,7 +94,7 @@ TEST_F(SkymaskCli, GridLinesEqualSinglePoints) {
   ASSERT_EQ(rows.size(), 9u);  // 3 x 3, rows south to north, west to east
   const auto single =
       RunCommand(Canyon("skymask -q --model " + Path("box.obj") +
-                        " --lat 22.3 --lon 114.17 --height 1.5 --out " + Path("centre.csv")));
+                        " --lat 22.3 --lon 114.17 --height-m 1.5 --out " + Path("centre.csv")));
   ASSERT_EQ(single.exit_code, 0) << single.err;
   const auto centre = ReadCsv(dir_ / "centre.csv");
   ASSERT_EQ(centre.size(), 1u);
@@ -113,7 +106,7 @@ TEST_F(SkymaskCli, GridLinesEqualSinglePoints) {
   // The geographic form over the same area gives the same number of points.
   const auto area = RunCommand(Canyon("skymask -q --model " + Path("box.obj") +
                                       " --area 22.29995 114.16995 22.30005 114.17005"
-                                      " --grid-spacing 5 --height 1.5 --out " +
+                                      " --spacing-m 5 --height-m 1.5 --out " +
                                       Path("area.csv")));
   ASSERT_EQ(area.exit_code, 0) << area.err;
   // 0.0001 deg is 11.1 m of latitude and 10.3 m of longitude here: 3 x 3 points.
@@ -127,17 +120,18 @@ TEST_F(SkymaskCli, UsageErrorsExit64) {
     std::string args, message;
   };
   const std::vector<Case> cases = {
-      {model + out, "give a point (--lat, --lon, --height) or a grid"},
-      {model + " --lat 22.3 --lon 114.17 --height 1", "--out is required"},
-      {model + out + " --lat 22.3 --lon 114.17 --height 1 --az-step-deg 0.7",
+      {model + out, "give a point (--lat, --lon, --height-m) or a grid"},
+      {model + " --lat 22.3 --lon 114.17 --height-m 1", "--out is required"},
+      {model + out + " --lat 22.3 --lon 114.17 --height-m 1 --az-step-deg 0.7",
        "SkymaskOptions::azimuth_step_rad"},
-      {model + out + " --grid-spacing 5 --height 1 --enu-area 0 0 10 10 --png " + Path("g.png"),
+      {model + out + " --spacing-m 5 --height-m 1 --enu-area 0 0 10 10 --png " + Path("g.png"),
        "--png draws a single point's skymask; not with a grid"},
-      {model + out + " --grid-spacing 5 --height 1", "exactly one of --area and --enu-area"},
-      {model + out + " --lat 95 --lon 114.17 --height 1", "--lat: must be in [-90, 90]"},
-      {model + out + " --lat 22.3 --lon 114.17 --height 1 --up x",
+      {model + out + " --spacing-m 5 --height-m 1", "exactly one of --area and --enu-area"},
+      {model + out + " --lat 22.3 --lon 114.17", "--lat: needs --height-m"},
+      {model + out + " --lat 95 --lon 114.17 --height-m 1", "--lat: must be in [-90, 90]"},
+      {model + out + " --lat 22.3 --lon 114.17 --height-m 1 --up x",
        "--up: expected z or y, got 'x'"},
-      {model + out + " --lat 22.3 --lon 114.17 --height 1 --search linear",
+      {model + out + " --lat 22.3 --lon 114.17 --height-m 1 --search linear",
        "--search: expected bracketed or bisection, got 'linear'"},
   };
   for (const Case& c : cases) {
@@ -150,7 +144,7 @@ TEST_F(SkymaskCli, UsageErrorsExit64) {
 TEST_F(SkymaskCli, MissingModelExits66AndBadModelExits65WithLocatedErrors) {
   const auto missing =
       RunCommand(Canyon("skymask --model /nonexistent/city.obj --lat 22.3 --lon "
-                        "114.17 --height 1 --out " +
+                        "114.17 --height-m 1 --out " +
                         Path("x.csv")));
   EXPECT_EQ(missing.exit_code, 66);
   EXPECT_EQ(missing.err, "error: /nonexistent/city.obj: no such file\n");
@@ -162,7 +156,7 @@ TEST_F(SkymaskCli, MissingModelExits66AndBadModelExits65WithLocatedErrors) {
            "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 9\n";
   }
   const auto bad = RunCommand(Canyon("skymask --model " + Path("bad.obj") +
-                                     " --lat 22.3 --lon 114.17 --height 1 --out " + Path("x.csv")));
+                                     " --lat 22.3 --lon 114.17 --height-m 1 --out " + Path("x.csv")));
   EXPECT_EQ(bad.exit_code, 65);
   EXPECT_NE(bad.err.find("bad.obj:5: "), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("error(s) in the model; no skymask"), std::string::npos) << bad.err;
@@ -172,7 +166,7 @@ TEST_F(SkymaskCli, MissingModelExits66AndBadModelExits65WithLocatedErrors) {
 TEST_F(SkymaskCli, UnwritableOutputExits73) {
   const auto r =
       RunCommand(Canyon("skymask --model " + Path("box.obj") +
-                        " --lat 22.3 --lon 114.17 --height 1 --out /nonexistent/dir/x.csv"));
+                        " --lat 22.3 --lon 114.17 --height-m 1 --out /nonexistent/dir/x.csv"));
   EXPECT_EQ(r.exit_code, 73);
   EXPECT_NE(r.err.find("/nonexistent/dir/x.csv: cannot create the file"), std::string::npos)
       << r.err;

@@ -60,7 +60,7 @@ class CanyonCliOnDemoFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = testing::MakeTempDir("cli-demo");
-    const auto r = RunCommand(Canyon("demo --open-sky --duration-s 30 --out-dir " + Quoted(dir_.string())));
+    const auto r = RunCommand(Canyon("demo --open-sky --duration-s 30 --out " + Quoted(dir_.string())));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     demo_out_ = r.out;
   }
@@ -149,10 +149,10 @@ TEST_F(CanyonCliOnDemoFiles, FgoWithVelocityColumns) {
   }
 }
 
-TEST_F(CanyonCliOnDemoFiles, SolveToStdoutByDefault) {
+TEST_F(CanyonCliOnDemoFiles, SolveToStdoutWithOutDash) {
   const auto r =
       RunCommand(Canyon("solve -q --method ls --obs " + Quoted((dir_ / "RX2.obs").string()) +
-                        " --nav " + Quoted((dir_ / "demo.nav").string())));
+                        " --nav " + Quoted((dir_ / "demo.nav").string()) + " --out -"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_NE(r.out.find("% program   : canyon"), std::string::npos);

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <functional>
+#include <iostream>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
@@ -41,6 +43,23 @@ class CommandRegistry {
 // once:
 // --strict. Call after the Register* functions.
 void AddInputOptions(CLI::App& app, CommandRegistry& registry);
+
+// An old spelling of an option (docs/cli.md, "Options across subcommands"), kept so that
+// scripts keep working: hidden from --help, it sets `target` as the current spelling does and
+// warns on stderr: "canyon demo: warning: --out-dir is deprecated: use --out".
+template <typename T>
+CLI::Option* AddDeprecatedOption(CLI::App* sub,
+                                 const std::string& old_name,
+                                 const std::string& current,
+                                 T& target,
+                                 const std::string& command) {
+  return sub->add_option(old_name, target, "deprecated spelling of " + current)
+      ->group("")
+      ->each([command, old_name, current](const std::string&) {
+        std::cerr << command << ": warning: " << old_name << " is deprecated: use " << current
+                  << '\n';
+      });
+}
 
 void RegisterSolve(CLI::App& app, CommandRegistry& registry);
 void RegisterConvert(CLI::App& app, CommandRegistry& registry);  // receiver logs -> RINEX

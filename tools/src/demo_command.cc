@@ -187,8 +187,9 @@ void RegisterDemo(CLI::App& app, CommandRegistry& registry) {
       "canyon run on the five receivers of the TST experiment in the generated Hong Kong city "
       "(five-receivers.yaml, built in): simulate, predict the error map, position with every "
       "method (ls ... cp-3dma), report the errors");
-  sub->add_option("--out-dir", args->out_dir, "folder for the generated files")
-      ->capture_default_str();
+  auto* out = sub->add_option("--out", args->out_dir, "folder for the outputs (created if needed)")
+                   ->capture_default_str();
+  AddDeprecatedOption(sub, "--out-dir", "--out", args->out_dir, "canyon demo")->excludes(out);
   sub->add_option("--duration-s", args->duration_s, "span (s; at most the scenario's 600)")
       ->check(CLI::Range(1.0, 86400.0))
       ->capture_default_str();

@@ -14,7 +14,8 @@ namespace {
 
 struct SynthArgs {
   std::string start = "2026-12-12 02:00:00";
-  double hours = 2.0;
+  double duration_s = 7200.0;
+  double hours = 0.0;  // --hours, the old spelling: its span in hours
   std::string systems = "GREC";
   std::string out;
   std::uint64_t seed = 1;
@@ -37,7 +38,7 @@ int RunSynth(const SynthArgs& a) {
   }
   sim::SyntheticNavOptions options;
   options.toe = *start;
-  options.end = *start + a.hours * 3600.0;
+  options.end = *start + (a.hours > 0.0 ? a.hours * 3600.0 : a.duration_s);
   options.seed = a.seed;
   if (const std::string e = options.Validate(); !e.empty()) {
     std::cerr << "canyon ephemeris synth: " << e << '\n';
@@ -65,9 +66,13 @@ void RegisterEphemeris(CLI::App& app, CommandRegistry& registry) {
       "broadcast ephemerides in a RINEX 3.04 navigation file");
   synth->add_option("--start", args->start, "first reference time, GPST \"yyyy-mm-dd hh:mm:ss\"")
       ->capture_default_str();
-  synth->add_option("--hours", args->hours, "span to cover (h)")
+  auto* duration = synth->add_option("--duration-s", args->duration_s, "span to cover (s)")
+                       ->check(CLI::Range(0.0, 168.0 * 3600.0))
+                       ->capture_default_str();
+  AddDeprecatedOption(synth, "--hours", "--duration-s (in seconds)", args->hours,
+                      "canyon ephemeris synth")
       ->check(CLI::Range(0.0, 168.0))
-      ->capture_default_str();
+      ->excludes(duration);
   synth->add_option("--systems", args->systems, "constellations, RINEX letters of GREC")
       ->capture_default_str();
   synth->add_option("--seed", args->seed, "seed of the satellite clock offsets")

@@ -302,7 +302,7 @@ std::string CheckUsage(const ErrormapArgs& a) {
   if (a.scenario_path.empty() && a.nav_paths.empty()) {
     return "--nav FILE...: the broadcast ephemerides (or --scenario, which names its own)";
   }
-  if (a.scenario_path.empty() && a.time.empty()) return "--time \"YYYY-MM-DD hh:mm:ss\" (GPST)";
+  if (a.scenario_path.empty() && a.time.empty()) return "--start \"YYYY-MM-DD hh:mm:ss\" (GPST)";
   if (a.area.empty() == a.bbox_deg.empty()) {
     return "give the area as exactly one of --area WEST SOUTH EAST NORTH (m) and --bbox-deg W S E "
            "N";
@@ -377,7 +377,7 @@ int RunErrormap(const ErrormapArgs& a) {
   if (!a.time.empty()) {
     time = gnss::ParseCivilTime(a.time);
     if (!time) {
-      std::cerr << "canyon errormap: --time: expected \"YYYY-MM-DD hh:mm:ss\" (GPST), got '"
+      std::cerr << "canyon errormap: --start: expected \"YYYY-MM-DD hh:mm:ss\" (GPST), got '"
                 << a.time << "'\n";
       return kExitUsage;
     }
@@ -434,7 +434,7 @@ int RunErrormap(const ErrormapArgs& a) {
   if (!a.receiver.empty()) {
     receiver = sim::ReceiverModelByName(a.receiver);
     if (!receiver) {
-      std::cerr << "canyon errormap: --receiver: unknown receiver model '" << a.receiver
+      std::cerr << "canyon errormap: --receiver-model: unknown receiver model '" << a.receiver
                 << "' (known: ublox-m8t, ublox-f9p, geodetic)\n";
       return kExitUsage;
     }
@@ -610,7 +610,7 @@ int RunMerge(const MergeArgs& a) {
     for (std::size_t i = 1; i < tiles.size(); ++i) {
       for (const std::string& key : aiding::DifferingMembers(tiles[0].metadata, tiles[i].metadata)) {
         errors.push_back({tiles[i].json_path,
-                          0,
+                          aiding::JsonMemberLine(tiles[i].json_text, key),
                           key,
                           "differs from " + tiles[0].json_path +
                               " (tiles must come from the same command but --tile)"});
@@ -686,8 +686,11 @@ void RegisterErrormap(CLI::App& app, CommandRegistry& registry) {
                   "take the city, origin, start time, ephemerides, systems, receiver model and "
                   "height from a scenario file (docs/scenario.md)");
   sub->add_option("--nav", args->nav_paths, "RINEX navigation file(s)");
-  sub->add_option("--time", args->time, "first epoch, GPST \"YYYY-MM-DD hh:mm:ss\"");
-  sub->add_option("--window-s", args->window_s, "window after --time (s); 0: one epoch")
+  const char* cmd = "canyon errormap";
+  auto* start =
+      sub->add_option("--start", args->time, "first epoch, GPST \"YYYY-MM-DD hh:mm:ss\"");
+  AddDeprecatedOption(sub, "--time", "--start", args->time, cmd)->excludes(start);
+  sub->add_option("--window-s", args->window_s, "window after --start (s); 0: one epoch")
       ->capture_default_str();
   sub->add_option("--step-s", args->step_s, "epoch interval in the window (s)")
       ->capture_default_str();
@@ -717,10 +720,12 @@ void RegisterErrormap(CLI::App& app, CommandRegistry& registry) {
                   args->systems,
                   "constellations simulated and used, letters of GREC (default: the scenario's, "
                   "else those of GREC the navigation files have)");
-  sub->add_option("--receiver",
-                  args->receiver,
-                  "receiver model: ublox-m8t | ublox-f9p | geodetic (default: the scenario's "
-                  "first receiver's, else ublox-m8t)");
+  auto* receiver = sub->add_option("--receiver-model",
+                                   args->receiver,
+                                   "receiver model: ublox-m8t | ublox-f9p | geodetic (default: "
+                                   "the scenario's first receiver's, else ublox-m8t)");
+  AddDeprecatedOption(sub, "--receiver", "--receiver-model", args->receiver, cmd)
+      ->excludes(receiver);
   sub->add_option("--method", args->method, "positioning: ls | wls | wls-fde")
       ->capture_default_str();
   sub->add_option("--weighting",

@@ -57,19 +57,23 @@ void GridPointsAtHeight(const gnss::LocalEnuFrame& frame,
 }
 
 // Checks the arguments that CLI11 cannot; "" or a usage message.
-std::string CheckUsage(const SkymaskArgs& a, bool point_given, bool grid_given) {
+std::string CheckUsage(const SkymaskArgs& a, bool point_given, bool grid_given, bool height_given) {
   if (!a.origin.empty() && a.origin.size() != 3) return "--origin: expected LAT LON H";
   if (!point_given && !grid_given) {
-    return "give a point (--lat, --lon, --height) or a grid (--grid-spacing with --area or "
-           "--enu-area, and --height)";
+    return "give a point (--lat, --lon, --height-m) or a grid (--spacing-m with --area or "
+           "--enu-area, and --height-m)";
+  }
+  if (!height_given) {
+    return point_given ? "--lat: needs --height-m (the point's ellipsoidal height)"
+                       : "--spacing-m: needs --height-m (the grid's ellipsoidal height)";
   }
   if (grid_given) {
-    if (!(a.grid_spacing_m > 0.0)) return "--grid-spacing: must be > 0 m";
+    if (!(a.grid_spacing_m > 0.0)) return "--spacing-m: must be > 0 m";
     if (a.area.empty() == a.enu_area.empty())
       return "the grid needs exactly one of --area and --enu-area";
     if (!a.png_path.empty()) return "--png draws a single point's skymask; not with a grid";
   } else if (!a.area.empty() || !a.enu_area.empty()) {
-    return "--area and --enu-area need --grid-spacing";
+    return "--area and --enu-area need --spacing-m";
   }
   if (!(std::abs(a.lat_deg) <= 90.0)) return "--lat: must be in [-90, 90]";
   if (!(std::abs(a.lon_deg) <= 360.0)) return "--lon: must be in [-360, 360]";
@@ -85,8 +89,9 @@ std::string CheckUsage(const SkymaskArgs& a, bool point_given, bool grid_given) 
   return "";
 }
 
-int RunSkymask(const SkymaskArgs& a, bool point_given, bool grid_given) {
-  if (const std::string usage = CheckUsage(a, point_given, grid_given); !usage.empty()) {
+int RunSkymask(const SkymaskArgs& a, bool point_given, bool grid_given, bool height_given) {
+  if (const std::string usage = CheckUsage(a, point_given, grid_given, height_given);
+      !usage.empty()) {
     std::cerr << "canyon skymask: " << usage << '\n';
     return kExitUsage;
   }
@@ -225,11 +230,17 @@ void RegisterSkymask(CLI::App& app, CommandRegistry& registry) {
       ->capture_default_str();
   auto* lat = sub->add_option("--lat", args->lat_deg, "point latitude (deg)");
   auto* lon = sub->add_option("--lon", args->lon_deg, "point longitude (deg)");
+  const char* cmd = "canyon skymask";
   auto* height = sub->add_option(
-      "--height", args->height_m, "ellipsoidal height of the point or of the grid (m)");
-  auto* spacing = sub->add_option("--grid-spacing",
+      "--height-m", args->height_m, "ellipsoidal height of the point or of the grid (m)");
+  auto* old_height = AddDeprecatedOption(sub, "--height", "--height-m", args->height_m, cmd);
+  auto* spacing = sub->add_option("--spacing-m",
                                   args->grid_spacing_m,
                                   "grid form: spacing of the points (m) in the model's ENU frame");
+  auto* old_spacing =
+      AddDeprecatedOption(sub, "--grid-spacing", "--spacing-m", args->grid_spacing_m, cmd);
+  height->excludes(old_height);
+  spacing->excludes(old_spacing);
   auto* area =
       sub->add_option(
              "--area", args->area, "grid form: LAT0 LON0 LAT1 LON1, opposite corners (deg)")
@@ -240,12 +251,12 @@ void RegisterSkymask(CLI::App& app, CommandRegistry& registry) {
                                    "frame (m)")
                        ->expected(4);
   area->excludes(enu_area);
-  lat->excludes(spacing);
-  lon->excludes(spacing);
+  for (CLI::Option* grid : {spacing, old_spacing}) {
+    lat->excludes(grid);
+    lon->excludes(grid);
+  }
   lat->needs(lon);
   lon->needs(lat);
-  lat->needs(height);
-  spacing->needs(height);
   sub->add_option("--az-step-deg", args->az_step_deg, "azimuth step (deg); must divide 360")
       ->capture_default_str();
   sub->add_option("--resolution-deg",
@@ -258,12 +269,14 @@ void RegisterSkymask(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--out", args->out_path, "UrbanNav CSV output")->required();
   sub->add_option("--png", args->png_path, "polar skyplot PNG of the point's skymask");
   sub->add_flag("-q,--quiet", args->quiet, "no summary on stderr");
-  sub->final_callback([&registry, args, lat, spacing] {
+  sub->final_callback([&registry, args, lat, spacing, old_spacing, height, old_height] {
     args->strict = registry.input().strict;
     const bool point_given = lat->count() > 0;
-    const bool grid_given = spacing->count() > 0;
-    registry.Set(
-        [args, point_given, grid_given] { return RunSkymask(*args, point_given, grid_given); });
+    const bool grid_given = spacing->count() + old_spacing->count() > 0;
+    const bool height_given = height->count() + old_height->count() > 0;
+    registry.Set([args, point_given, grid_given, height_given] {
+      return RunSkymask(*args, point_given, grid_given, height_given);
+    });
   });
 }
 

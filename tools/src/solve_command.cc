@@ -235,7 +235,12 @@ int RunSolve(const SolveArgs& a, bool weighting_given, const AidedSolveHooks& ho
   // Outputs: .pos to a file or stdout, NMEA and CSV to files.
   std::ofstream pos_file, nmea_file, csv_file;
   std::ostream* pos_out = &std::cout;
-  if (!a.pos_path.empty()) {
+  // Every command writes where --out says; the .pos on stdout without it is the old default.
+  if (a.pos_path.empty()) {
+    std::cerr << "canyon solve: warning: no --out: the .pos goes to stdout, as --out - says; "
+                 "writing it there without --out is deprecated\n";
+  }
+  if (!a.pos_path.empty() && a.pos_path != "-") {
     if (!OpenOutput(a.pos_path, pos_file)) return kExitCantCreate;
     pos_out = &pos_file;
   }
@@ -431,7 +436,7 @@ void RegisterSolve(CLI::App& app, CommandRegistry& registry, AidedSolveHooks hoo
       "--esf", args->esf, "elevation and SNR filter of Wen et al. 2018: 20 deg and 45 dB-Hz masks");
   sub->add_option("--systems", args->systems, "constellations, RINEX letters (GRECJSI)")
       ->capture_default_str();
-  sub->add_option("--out", args->pos_path, "RTKLIB .pos output (default: stdout)");
+  sub->add_option("--out", args->pos_path, "RTKLIB .pos output; - for stdout");
   sub->add_option("--nmea", args->nmea_path, "NMEA GGA output");
   sub->add_option("--csv", args->csv_path, "CSV output with used/excluded satellites per epoch");
   sub->add_option("--time-format", args->time_format, "calendar | tow (in the .pos)")

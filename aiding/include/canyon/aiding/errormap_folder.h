@@ -87,6 +87,10 @@ std::string ErrorMapJson(const ErrorMapMetadata& meta, const ErrorMap& map);
 // or up axis); the descriptive members are read when present.
 gnss::Parsed<ErrorMapMetadata> ParseErrorMapJson(const std::string& text, const std::string& name);
 
+// The line (1-based) of the key of member `path` ("thresholds_m.good_below") in errormap.json's
+// text; 0 when it is not there.
+int JsonMemberLine(const std::string& text, const std::string& path);
+
 // The metadata members (top level) in which two maps' metadata differ, but for the tile, its
 // summary and merged_from: empty for tiles of one command.
 std::vector<std::string> DifferingMembers(const ErrorMapMetadata& a, const ErrorMapMetadata& b);
@@ -94,6 +98,7 @@ std::vector<std::string> DifferingMembers(const ErrorMapMetadata& a, const Error
 // A map folder as read.
 struct ErrorMapFolder {
   std::string json_path, csv_path;
+  std::string json_text;  // errormap.json as read, to locate its members (JsonMemberLine)
   ErrorMapMetadata metadata;
   ErrorMap map;  // the tile's rows (the whole map for tile 1/1)
 };
