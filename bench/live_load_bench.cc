@@ -374,7 +374,8 @@ server::SolveFunction MakeSolve(const Args& a, Work& w) {
     for (const auto& [site, members] : by_site) {
       auto& solver = w.sites[site];
       if (!solver) {
-        solver = std::make_unique<collab::CollaborativeSolver>(*w.setup->scene.scene, w.map, w.options);
+        solver =
+            std::make_unique<collab::CollaborativeSolver>(*w.setup->scene.scene, w.map, w.options);
       }
       std::vector<collab::ReceiverEpochInput> inputs;
       for (const std::size_t j : members) inputs.push_back(in[j]);

@@ -281,7 +281,8 @@ citymodels::CitySpec ReadCity(Reader& r) {
   c.source = citymodels::CitySpec::Source::kGenerated;
   c.preset = r.String("city.preset");
   if (!citymodels::CityPresetFromString(c.preset)) {
-    r.Error("city.preset", "expected " + citymodels::CityPresetNames() + ", got '" + c.preset + "'");
+    r.Error("city.preset",
+            "expected " + citymodels::CityPresetNames() + ", got '" + c.preset + "'");
   }
   c.seed = static_cast<std::uint64_t>(r.Integer("city.seed", 0, INT64_MAX));
   if (const Json* size = r.Find("city.size_m"); size && !size->is_null()) {
@@ -308,9 +309,10 @@ citymodels::CitySpec ReadCity(Reader& r) {
         r.Error("city.open_areas", message);
         continue;
       }
-      c.open_areas.push_back({gnss::Geodetic{lat->get<double>(), lon->get<double>(), h->get<double>()},
-                              radius->get<double>(),
-                              cap->get<double>()});
+      c.open_areas.push_back(
+          {gnss::Geodetic{lat->get<double>(), lon->get<double>(), h->get<double>()},
+           radius->get<double>(),
+           cap->get<double>()});
     }
   }
   return c;  // without an origin (version 1), RebuildCity takes the map's
@@ -367,8 +369,8 @@ gnss::Parsed<ErrorMapMetadata> ParseErrorMapJson(const std::string& text, const 
     root = Json::parse(text);
   } catch (const Json::parse_error& e) {
     const std::size_t byte = std::min<std::size_t>(e.byte, text.size());
-    const int line =
-        1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(byte), '\n'));
+    const int line = 1 + static_cast<int>(std::count(
+                             text.begin(), text.begin() + static_cast<long>(byte), '\n'));
     // "[json.exception.parse_error.101] parse error at line 3, column 5: ..." without its tag.
     std::string what = e.what();
     if (const std::size_t tag = what.find("] "); tag != std::string::npos) what.erase(0, tag + 2);
@@ -379,11 +381,11 @@ gnss::Parsed<ErrorMapMetadata> ParseErrorMapJson(const std::string& text, const 
   const Json* format = root.is_object() && root.contains("format") ? &root["format"] : nullptr;
   if (!format || !format->is_string() ||
       (*format != kErrorMapFormat && *format != kErrorMapFormatV1)) {
-    out.errors.push_back({name,
-                          LineOfKey(text, "format"),
-                          "format",
-                          std::string("expected \"") + kErrorMapFormat + "\" (or \"" +
-                              kErrorMapFormatV1 + "\")"});
+    out.errors.push_back(
+        {name,
+         LineOfKey(text, "format"),
+         "format",
+         std::string("expected \"") + kErrorMapFormat + "\" (or \"" + kErrorMapFormatV1 + "\")"});
     return out;
   }
   Reader r(root, text, name);
@@ -566,7 +568,8 @@ std::optional<gnss::Diagnostic> WriteErrorMapFolder(const std::string& dir,
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) return gnss::Diagnostic{dir, 0, "", "cannot create the folder: " + ec.message()};
-  const auto write = [](const std::string& path, const auto& fill) -> std::optional<gnss::Diagnostic> {
+  const auto write = [](const std::string& path,
+                        const auto& fill) -> std::optional<gnss::Diagnostic> {
     std::ofstream out(path, std::ios::binary);
     if (!out) return gnss::Diagnostic{path, 0, "", "cannot create the file"};
     fill(out);

@@ -81,7 +81,8 @@ methods::ReceiverFixes FixesOf(const ReceiverEpochResult& r) {
   out.predicted_class = static_cast<std::uint8_t>(r.predicted_class);
   if (std::isfinite(r.predicted_error_m)) out.predicted_error_m = r.predicted_error_m;
   out.fixes.reserve(methods::kNumMethods);
-  for (const methods::MethodInfo& m : methods::kMethodTable) out.fixes.push_back(FixOf(r, m.method));
+  for (const methods::MethodInfo& m : methods::kMethodTable)
+    out.fixes.push_back(FixOf(r, m.method));
   return out;
 }
 

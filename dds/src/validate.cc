@@ -362,7 +362,8 @@ std::string ValidateSolution(const msg::Solution& s) {
     const msg::MethodSolution& m = s.methods()[k];
     const std::string at = "methods[" + std::to_string(k) + "]";
     const std::string method = m.method().to_string();
-    if (!methods::MethodFromString(method)) e << at + ".method '" + method + "': not a method canyon solves with";
+    if (!methods::MethodFromString(method))
+      e << at + ".method '" + method + "': not a method canyon solves with";
     for (std::size_t j = 0; j < k; ++j) {
       if (s.methods()[j].method() == m.method()) {
         e << at + ".method '" + method + "': already in methods[" + std::to_string(j) + "]";

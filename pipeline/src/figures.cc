@@ -105,9 +105,9 @@ std::string WriteReceiverFigures(const std::string& dir,
 }
 
 int MapCellPx(const aiding::ErrorMap& map) {
-  return std::max(1,
-                  aiding::ErrorMapPngOptions{}.max_map_px /
-                      std::max(map.grid.NumCols(), map.grid.NumRows()));
+  return std::max(
+      1,
+      aiding::ErrorMapPngOptions{}.max_map_px / std::max(map.grid.NumCols(), map.grid.NumRows()));
 }
 
 std::string WriteMarkedMap(const aiding::ErrorMap& map,

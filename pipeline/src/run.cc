@@ -232,18 +232,16 @@ Status WriteOutputs(const std::string& dir,
       !s.ok()) {
     return s;
   }
-  if (Status s = WriteFile(file("epochs.csv"),
-                           [&](std::ostream& out) {
-                             WriteEpochsCsv(out, r.summaries, map.map.thresholds);
-                           });
+  if (Status s = WriteFile(
+          file("epochs.csv"),
+          [&](std::ostream& out) { WriteEpochsCsv(out, r.summaries, map.map.thresholds); });
       !s.ok()) {
     return s;
   }
   const std::vector<std::string> info = {
       std::string("program   : canyon ") + CANYON_VERSION + " run",
       "scenario  : " + description.scenario_path};
-  if (const std::string failed = WritePosFiles(dir, r.outcomes, r.methods, info);
-      !failed.empty()) {
+  if (const std::string failed = WritePosFiles(dir, r.outcomes, r.methods, info); !failed.empty()) {
     return WriteFailed(failed);
   }
   if (const std::string e = WriteReceiverFigures(dir, r.summaries); !e.empty()) {
@@ -306,9 +304,9 @@ Staged<RunSetup> PrepareRun(const scenarios::Scenario& scenario,
     auto m = aiding::ReadWholeErrorMapFolder(options.errormap_dir);
     if (!m.ok()) {
       const std::size_t n = m.errors.size();
-      out.status = Status::DataError(
-          std::move(m.errors),
-          std::to_string(n) + " error(s) in the map of " + options.errormap_dir);
+      out.status =
+          Status::DataError(std::move(m.errors),
+                            std::to_string(n) + " error(s) in the map of " + options.errormap_dir);
       return out;
     }
     setup.given_map = std::move(m.value);

@@ -21,7 +21,6 @@ std::string Fixed3(double v) {
   return buf;
 }
 
-
 std::string ClassName(aiding::ErrorClass c) { return std::string(aiding::ToString(c)); }
 
 std::string Epochs(std::size_t n) { return std::to_string(n) + (n == 1 ? " epoch" : " epochs"); }
@@ -45,9 +44,10 @@ void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summ
     for (const MethodStats& m : s.methods) {
       char availability[16];
       std::snprintf(availability, sizeof availability, "%.3f", m.availability);
-      out << s.outcome->id << ',' << methods::ToString(m.method) << ',' << m.epochs << ',' << availability
-          << ',' << Fixed3(m.mean_m) << ',' << Fixed3(m.std_m) << ',' << Fixed3(m.median_m) << ','
-          << Fixed3(m.p95_m) << ',' << aiding::ToString(s.predicted_class) << '\n';
+      out << s.outcome->id << ',' << methods::ToString(m.method) << ',' << m.epochs << ','
+          << availability << ',' << Fixed3(m.mean_m) << ',' << Fixed3(m.std_m) << ','
+          << Fixed3(m.median_m) << ',' << Fixed3(m.p95_m) << ','
+          << aiding::ToString(s.predicted_class) << '\n';
     }
   }
 }
@@ -159,9 +159,10 @@ void WriteReportMarkdown(std::ostream& out,
     const std::string b = bad ? "**" : "";
     for (const MethodStats& m : s->methods) {
       out << "| " << b << s->outcome->id << b << " | " << b << ClassName(s->predicted_class) << b
-          << " | " << b << methods::ToString(m.method) << b << " | " << b << Fixed(m.mean_m, 2) << b << " | "
-          << b << Fixed(m.std_m, 2) << b << " | " << b << Fixed(m.median_m, 2) << b << " | " << b
-          << Fixed(m.p95_m, 2) << b << " | " << b << Fixed(m.availability, 3) << b << " |\n";
+          << " | " << b << methods::ToString(m.method) << b << " | " << b << Fixed(m.mean_m, 2) << b
+          << " | " << b << Fixed(m.std_m, 2) << b << " | " << b << Fixed(m.median_m, 2) << b
+          << " | " << b << Fixed(m.p95_m, 2) << b << " | " << b << Fixed(m.availability, 3) << b
+          << " |\n";
     }
   }
 
@@ -248,13 +249,15 @@ std::string WritePosFiles(const std::string& dir,
   for (const ReceiverOutcome& rx : receivers) {
     for (const methods::Method m : methods) {
       const std::string path =
-          (std::filesystem::path(dir) / (rx.id + "-" + std::string(methods::ToString(m)) + ".pos")).string();
+          (std::filesystem::path(dir) / (rx.id + "-" + std::string(methods::ToString(m)) + ".pos"))
+              .string();
       std::ofstream out(path, std::ios::binary);
       if (!out) return path;
       gnss::PosWriter pos(out);
       std::vector<std::string> info = info_lines;
       info.push_back("receiver  : " + rx.id);
-      info.push_back("method    : " + std::string(methods::ToString(m)) + " (" + std::string(methods::Info(m).meaning) + ")");
+      info.push_back("method    : " + std::string(methods::ToString(m)) + " (" +
+                     std::string(methods::Info(m).meaning) + ")");
       pos.WriteHeader(info);
       for (const gnss::SppSolution& s : rx.solutions[methods::Index(m)]) pos.Write(s);
       out.close();

@@ -19,9 +19,9 @@
 #include <gtest/gtest.h>
 
 #include "../dds/dds_test_support.h"
-#include "canyon/methods/method.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
+#include "canyon/methods/method.h"
 
 namespace canyon::agent {
 namespace {

@@ -57,7 +57,8 @@ msg::Solution Solution(const std::string& agent,
                        int k,
                        std::vector<msg::MethodSolution> methods = {}) {
   if (methods.empty()) {
-    for (const std::string_view m : methods::kMethodNames) methods.push_back(Method(std::string(m), k));
+    for (const std::string_view m : methods::kMethodNames)
+      methods.push_back(Method(std::string(m), k));
   }
   msg::Solution s;
   s.agent_id(agent);

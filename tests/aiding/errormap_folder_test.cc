@@ -21,7 +21,9 @@ namespace {
 namespace fs = std::filesystem;
 using gnss::kDegToRad;
 
-gnss::Geodetic Deg(double lat, double lon, double h) { return {lat * kDegToRad, lon * kDegToRad, h}; }
+gnss::Geodetic Deg(double lat, double lon, double h) {
+  return {lat * kDegToRad, lon * kDegToRad, h};
+}
 
 // A map as ComputeErrorMap leaves it, 3 x 2 points, and its metadata with a generated city.
 ErrorMap SmallMap() {
@@ -202,7 +204,8 @@ TEST(ErrorMapFolder, BadMetadataIsLocatedByLine) {
 }
 
 TEST(ErrorMapFolder, AFolderWrittenReadsBackAndOnlyAWholeMapPositions) {
-  const fs::path dir = fs::temp_directory_path() / ("canyon-errormap-folder-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("canyon-errormap-folder-" + std::to_string(::getpid()));
   const ErrorMap map = SmallMap();
   const ErrorMapMetadata meta = SmallMetadata(map);
   ASSERT_FALSE(WriteErrorMapFolder(dir.string(), map, meta, nullptr));

@@ -98,9 +98,8 @@ TEST(EpochGroups, TheSameGroupsInAnyOrderOfArrival) {
     }
     for (int order = 0; order < 3; ++order) {
       if (order == 0) {
-        std::stable_sort(epochs.begin(), epochs.end(), [](const Epoch& a, const Epoch& b) {
-          return a.t < b.t;
-        });
+        std::stable_sort(
+            epochs.begin(), epochs.end(), [](const Epoch& a, const Epoch& b) { return a.t < b.t; });
       } else {
         std::shuffle(epochs.begin(), epochs.end(), rng);
       }

@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
+#include "canyon/methods/method.h"
 #include "live_test_support.h"
 #include "run_command.h"
 #include "test_paths.h"

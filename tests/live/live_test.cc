@@ -14,8 +14,8 @@
 
 #include <gtest/gtest.h>
 
-#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
+#include "canyon/methods/method.h"
 #include "live_test_support.h"
 #include "run_command.h"
 #include "test_paths.h"

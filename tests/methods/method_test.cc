@@ -25,8 +25,7 @@ TEST(Methods, EveryNameReadsBackToItsMethodAndNothingElseDoes) {
 
 TEST(Methods, TheTableIsWhatFilesAndMessagesList) {
   // The order of canyon run's columns and of the solution message (docs/collab.md).
-  EXPECT_EQ(MethodNames(),
-            "ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc, cp-3dma");
+  EXPECT_EQ(MethodNames(), "ls, wls-fde, sdm, sdm-ne-wls, fgo, sdm-fgo, cp-dd2cc, cp-3dma");
   EXPECT_EQ(MethodNames(","), "ls,wls-fde,sdm,sdm-ne-wls,fgo,sdm-fgo,cp-dd2cc,cp-3dma");
   std::string graphs, collaborative;
   for (const MethodInfo& m : kMethodTable) {

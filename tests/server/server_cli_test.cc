@@ -31,12 +31,12 @@
 #include <gtest/gtest.h>
 
 #include "../dds/dds_test_support.h"
-#include "canyon/methods/method.h"
 #include "canyon/dds/convert.h"
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/solution_io.h"
+#include "canyon/methods/method.h"
 #include "child_process.h"
 #include "run_command.h"
 #include "test_paths.h"

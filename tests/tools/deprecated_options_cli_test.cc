@@ -41,7 +41,8 @@ class DeprecatedOptions : public ::testing::Test {
     }
     return out;
   }
-  static std::string Warning(const std::string& command, const std::string& old_name,
+  static std::string Warning(const std::string& command,
+                             const std::string& old_name,
                              const std::string& current) {
     return command + ": warning: " + old_name + " is deprecated: use " + current + "\n";
   }
@@ -56,9 +57,9 @@ TEST_F(DeprecatedOptions, EphemerisHoursIsDurationInSeconds) {
   ASSERT_EQ(now.exit_code, 0) << now.err;
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_EQ(now.err.find("warning"), std::string::npos) << now.err;
-  EXPECT_EQ(old.err.rfind(Warning("canyon ephemeris synth", "--hours", "--duration-s (in seconds)"),
-                          0),
-            0u)
+  EXPECT_EQ(
+      old.err.rfind(Warning("canyon ephemeris synth", "--hours", "--duration-s (in seconds)"), 0),
+      0u)
       << old.err;
   EXPECT_GT(WithoutDate(dir_ / "now.nav").size(), 10000u);
   EXPECT_TRUE(WithoutDate(dir_ / "now.nav") == WithoutDate(dir_ / "old.nav"));
@@ -68,8 +69,7 @@ TEST_F(DeprecatedOptions, EphemerisHoursIsDurationInSeconds) {
 }
 
 TEST_F(DeprecatedOptions, DemoOutDirIsOut) {
-  const auto old =
-      RunCommand(Canyon("demo --open-sky --duration-s 5 --out-dir " + Path("old")));
+  const auto old = RunCommand(Canyon("demo --open-sky --duration-s 5 --out-dir " + Path("old")));
   ASSERT_EQ(old.exit_code, 0) << old.err;
   EXPECT_NE(old.err.find(Warning("canyon demo", "--out-dir", "--out")), std::string::npos)
       << old.err;
@@ -126,8 +126,9 @@ TEST_F(DeprecatedOptions, ErrormapTimeAndReceiver) {
             0);
   const std::string base = "errormap -q --origin 22.3 114.17 5 --nav " + nav +
                            " --bbox-deg 114.1695 22.2995 114.1705 22.3005 --spacing-m 50 ";
-  const auto now = RunCommand(Canyon(base + "--start \"2020-06-03 03:10:00\" --receiver-model "
-                                            "ublox-f9p --out " +
+  const auto now = RunCommand(Canyon(base +
+                                     "--start \"2020-06-03 03:10:00\" --receiver-model "
+                                     "ublox-f9p --out " +
                                      Path("now")));
   const auto old = RunCommand(
       Canyon(base + "--time \"2020-06-03 03:10:00\" --receiver ublox-f9p --out " + Path("old")));
@@ -141,8 +142,7 @@ TEST_F(DeprecatedOptions, ErrormapTimeAndReceiver) {
   for (const char* f : {"errormap.csv", "errormap.json", "errormap.png"}) {
     EXPECT_TRUE(ReadWholeFile(dir_ / "now" / f) == ReadWholeFile(dir_ / "old" / f)) << f;
   }
-  EXPECT_NE(ReadWholeFile(dir_ / "now" / "errormap.json").find("\"ublox-f9p\""),
-            std::string::npos);
+  EXPECT_NE(ReadWholeFile(dir_ / "now" / "errormap.json").find("\"ublox-f9p\""), std::string::npos);
 }
 
 TEST(DeprecatedOptionsHelp, OnlyTheCurrentSpellingsAreListed) {

@@ -1,7 +1,8 @@
 // `canyon errormap` and `canyon errormap merge` run as a user runs them: the outputs of the
 // five-receivers scenario, four tiles merged equal to the map computed at once (byte for byte,
-// the PNG's footprints of the city with its open areas included, on any thread count), a generated city given on the command line equal to the scenario's, an
-// open sky all good, and exit codes with located messages on bad input.
+// the PNG's footprints of the city with its open areas included, on any thread count), a generated
+// city given on the command line equal to the scenario's, an open sky all good, and exit codes with
+// located messages on bad input.
 #include <unistd.h>
 
 #include <cmath>
@@ -95,7 +96,8 @@ TEST_F(ErrormapCli, WritesTheCsvPngAndMetadataAndTilesMergeToTheSameBytes) {
   }
   EXPECT_GT(inside, 0);
   EXPECT_GT(fixed, 0);
-  const nlohmann::json meta = nlohmann::json::parse(ReadWholeFile(dir_ / "whole" / "errormap.json"));
+  const nlohmann::json meta =
+      nlohmann::json::parse(ReadWholeFile(dir_ / "whole" / "errormap.json"));
   EXPECT_EQ(meta["format"], "canyon errormap metadata 2");
   EXPECT_TRUE(meta["canyon_version"].is_string());
   // The whole city spec of the scenario, open areas included.
@@ -193,20 +195,22 @@ TEST_F(ErrormapCli, OpenSkyIsGoodEverywhere) {
     EXPECT_EQ(rows[i][10], "0.00");  // no NLOS
   }
   // Without the expected noise, the noise-free error of an open sky: the 1 mm rounding.
-  const auto bias = RunCommand(Canyon("errormap -q --no-expected-noise --origin 22.3 114.17 5 "
-                                      "--nav " + Nav() +
-                                      " --start \"2020-06-03 03:10:00\" --bbox-deg 114.1695 "
-                                      "22.2995 114.1705 22.3005 --spacing-m 25 --out " +
-                                      Path("open-bias")));
+  const auto bias =
+      RunCommand(Canyon("errormap -q --no-expected-noise --origin 22.3 114.17 5 "
+                        "--nav " +
+                        Nav() +
+                        " --start \"2020-06-03 03:10:00\" --bbox-deg 114.1695 "
+                        "22.2995 114.1705 22.3005 --spacing-m 25 --out " +
+                        Path("open-bias")));
   ASSERT_EQ(bias.exit_code, 0) << bias.err;
   const auto bias_rows = CsvRows(dir_ / "open-bias" / "errormap.csv");
   ASSERT_EQ(bias_rows.size(), rows.size());
   for (std::size_t i = 1; i < bias_rows.size(); ++i) {
     EXPECT_LT(std::stod(bias_rows[i][7]), 0.01) << i;
   }
-  EXPECT_EQ(nlohmann::json::parse(ReadWholeFile(dir_ / "open-bias" / "errormap.json"))
-                ["expected_noise"],
-            false);
+  EXPECT_EQ(
+      nlohmann::json::parse(ReadWholeFile(dir_ / "open-bias" / "errormap.json"))["expected_noise"],
+      false);
   EXPECT_NE(r.err.find("inside buildings 0, fix " + std::to_string(rows.size() - 1) + " (good " +
                        std::to_string(rows.size() - 1)),
             std::string::npos)

@@ -223,9 +223,10 @@ TEST(FormatsCliRealData, Pixel7ProStaticSolvesWithinAPhonesAccuracy) {
 TEST(FormatsCliRealData, Pixel4EpochSolvesWithBroadcastGps) {
   CANYON_REQUIRE_SHARED_DATA(testing::kPixel4Log);
   const auto dir = testing::MakeTempDir("cli-pixel4");
-  const auto r = RunCommand(Canyon("solve --obs " + Quoted(testing::SharedDataPath(testing::kPixel4Log)) +
-                                   " --nav " + Quoted(testing::SharedDataPath(testing::kPixel4Nav)) +
-                                   " --csv " + Quoted((dir / "p4.csv").string()) + " --out -"));
+  const auto r =
+      RunCommand(Canyon("solve --obs " + Quoted(testing::SharedDataPath(testing::kPixel4Log)) +
+                        " --nav " + Quoted(testing::SharedDataPath(testing::kPixel4Nav)) +
+                        " --csv " + Quoted((dir / "p4.csv").string()) + " --out -"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   // The corrupted Fix row of the log is a warning, counted in the summary.
   EXPECT_NE(r.err.find("warning: "), std::string::npos);

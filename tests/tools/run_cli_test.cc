@@ -353,8 +353,8 @@ TEST(RunCliMap, GivenMapIsUsedAndMustShareTheCityOrigin) {
 TEST_F(RunCli, DemoIsRunOnTheBuiltInFiveReceivers) {
   ASSERT_EQ(runs_[0].exit_code, 0) << runs_[0].err;
   const fs::path dir = root_ / "demo";
-  const auto r = RunCommand(
-      Canyon("demo --out " + Quoted(dir.string()) + " --duration-s 20 --threads 2 -q"));
+  const auto r =
+      RunCommand(Canyon("demo --out " + Quoted(dir.string()) + " --duration-s 20 --threads 2 -q"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(r.err, "");
   EXPECT_EQ(r.out.rfind("canyon demo: five-receivers, 5 receiver(s), 21 epochs from "

@@ -155,8 +155,9 @@ TEST_F(SkymaskCli, MissingModelExits66AndBadModelExits65WithLocatedErrors) {
            "(WGS84 ellipsoid)\n"
            "v 0 0 0\nv 1 0 0\nv 1 0 1\nf 1 2 9\n";
   }
-  const auto bad = RunCommand(Canyon("skymask --model " + Path("bad.obj") +
-                                     " --lat 22.3 --lon 114.17 --height-m 1 --out " + Path("x.csv")));
+  const auto bad =
+      RunCommand(Canyon("skymask --model " + Path("bad.obj") +
+                        " --lat 22.3 --lon 114.17 --height-m 1 --out " + Path("x.csv")));
   EXPECT_EQ(bad.exit_code, 65);
   EXPECT_NE(bad.err.find("bad.obj:5: "), std::string::npos) << bad.err;
   EXPECT_NE(bad.err.find("error(s) in the model; no skymask"), std::string::npos) << bad.err;

@@ -60,7 +60,8 @@ class CanyonCliOnDemoFiles : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = testing::MakeTempDir("cli-demo");
-    const auto r = RunCommand(Canyon("demo --open-sky --duration-s 30 --out " + Quoted(dir_.string())));
+    const auto r =
+        RunCommand(Canyon("demo --open-sky --duration-s 30 --out " + Quoted(dir_.string())));
     ASSERT_EQ(r.exit_code, 0) << r.err;
     demo_out_ = r.out;
   }

@@ -69,8 +69,8 @@ void RegisterEphemeris(CLI::App& app, CommandRegistry& registry) {
   auto* duration = synth->add_option("--duration-s", args->duration_s, "span to cover (s)")
                        ->check(CLI::Range(0.0, 168.0 * 3600.0))
                        ->capture_default_str();
-  AddDeprecatedOption(synth, "--hours", "--duration-s (in seconds)", args->hours,
-                      "canyon ephemeris synth")
+  AddDeprecatedOption(
+      synth, "--hours", "--duration-s (in seconds)", args->hours, "canyon ephemeris synth")
       ->check(CLI::Range(0.0, 168.0))
       ->excludes(duration);
   synth->add_option("--systems", args->systems, "constellations, RINEX letters of GREC")

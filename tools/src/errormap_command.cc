@@ -521,7 +521,8 @@ int RunErrormap(const ErrormapArgs& a) {
   if (!NavValidAt(in.nav, o.systems, o.start) || !NavValidAt(in.nav, o.systems, end)) {
     const std::string where = !a.nav_paths.empty() ? a.nav_paths.front() : a.scenario_path;
     std::cerr << "error: " << where << ": ephemeris: no broadcast ephemeris of "
-              << gnss::FormatConstellationSet(o.systems) << " is valid at the start and the end of the window ("
+              << gnss::FormatConstellationSet(o.systems)
+              << " is valid at the start and the end of the window ("
               << gnss::FormatCivil(gnss::CivilFromGpsTime(o.start), 0) << " to "
               << gnss::FormatCivil(gnss::CivilFromGpsTime(end), 0) << " GPST)\n"
               << "canyon errormap: 1 input error(s); no map\n";
@@ -608,7 +609,8 @@ int RunMerge(const MergeArgs& a) {
   if (errors.empty()) {
     // Every metadata member but the tile's own must agree: tiles of one command.
     for (std::size_t i = 1; i < tiles.size(); ++i) {
-      for (const std::string& key : aiding::DifferingMembers(tiles[0].metadata, tiles[i].metadata)) {
+      for (const std::string& key :
+           aiding::DifferingMembers(tiles[0].metadata, tiles[i].metadata)) {
         errors.push_back({tiles[i].json_path,
                           aiding::JsonMemberLine(tiles[i].json_text, key),
                           key,
@@ -687,8 +689,7 @@ void RegisterErrormap(CLI::App& app, CommandRegistry& registry) {
                   "height from a scenario file (docs/scenario.md)");
   sub->add_option("--nav", args->nav_paths, "RINEX navigation file(s)");
   const char* cmd = "canyon errormap";
-  auto* start =
-      sub->add_option("--start", args->time, "first epoch, GPST \"YYYY-MM-DD hh:mm:ss\"");
+  auto* start = sub->add_option("--start", args->time, "first epoch, GPST \"YYYY-MM-DD hh:mm:ss\"");
   AddDeprecatedOption(sub, "--time", "--start", args->time, cmd)->excludes(start);
   sub->add_option("--window-s", args->window_s, "window after --start (s); 0: one epoch")
       ->capture_default_str();

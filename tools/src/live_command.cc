@@ -31,8 +31,8 @@
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/solution_io.h"
 #include "canyon/methods/method.h"
-#include "canyon/scenarios/scenario.h"
 #include "canyon/pipeline/setup.h"
+#include "canyon/scenarios/scenario.h"
 #include "commands.h"
 #include "report.h"
 

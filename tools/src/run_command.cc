@@ -125,7 +125,8 @@ void RegisterRun(CLI::App& app, CommandRegistry& registry) {
                   "graph), snapshot (each epoch on its own, the paper's), auto (fgo for the "
                   "receivers with a trajectory)")
       ->capture_default_str();
-  sub->add_option("--threads", args->run.run.threads, "threads, 0 = all hardware threads (same output)")
+  sub->add_option(
+         "--threads", args->run.run.threads, "threads, 0 = all hardware threads (same output)")
       ->capture_default_str();
   sub->add_option("--duration-s",
                   args->run.run.duration_s,

@@ -32,7 +32,9 @@ void PrintingObserver::Prepared(const std::vector<gnss::Diagnostic>& repaired,
 void PrintingObserver::Progress(pipeline::Stage stage, std::size_t done, std::size_t total) {
   if (!progress_) {
     progress_ = std::make_unique<tools::Progress>(
-        cmd_ + ": " + StageName(stage), quiet_, stage == pipeline::Stage::kErrorMap ? "points" : "epochs");
+        cmd_ + ": " + StageName(stage),
+        quiet_,
+        stage == pipeline::Stage::kErrorMap ? "points" : "epochs");
   }
   progress_->Update(done, total);
 }
@@ -129,8 +131,9 @@ void PrintSummaryTable(std::FILE* out, const std::vector<pipeline::ReceiverSumma
   std::fflush(out);
 }
 
-
-void PrintRunSummary(const std::string& cmd, const pipeline::RunResult& run, const std::string& dir) {
+void PrintRunSummary(const std::string& cmd,
+                     const pipeline::RunResult& run,
+                     const std::string& dir) {
   std::printf("%s: %s, %zu receiver(s), %zu epochs from %s GPST, %s\n",
               cmd.c_str(),
               run.scenario_name.c_str(),

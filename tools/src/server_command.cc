@@ -20,10 +20,10 @@
 #include "canyon/dds/participant.h"
 #include "canyon/gnss/constants.h"
 #include "canyon/gnss/rinex_nav.h"
+#include "canyon/pipeline/run.h"
 #include "canyon/raytrace/scene.h"
 #include "canyon/scenarios/runner.h"
 #include "canyon/scenarios/scenario.h"
-#include "canyon/pipeline/run.h"
 #include "canyon/server/live_server.h"
 #include "commands.h"
 #include "report.h"
@@ -109,7 +109,7 @@ std::string CheckUsage(const ServerCliArgs& a) {
 
 // The city, its scene and the map the solver needs, whichever way they were given.
 struct ServerCity {
-  std::optional<pipeline::RunSetup> setup;  // --scenario: prepared as canyon run prepares it
+  std::optional<pipeline::RunSetup> setup;   // --scenario: prepared as canyon run prepares it
   std::optional<citymodels::CityMesh> mesh;  // --model
   std::unique_ptr<raytrace::Scene> model_scene;
   const raytrace::Scene* scene = nullptr;
@@ -147,8 +147,8 @@ int LoadModelCity(const ServerCliArgs& a, const char* cmd, ServerCity& city) {
   auto given = aiding::ReadWholeErrorMapFolder(a.errormap_dir);
   if (!given.ok()) {
     PrintErrors(given.errors);
-    std::cerr << cmd << ": " << given.errors.size() << " error(s) in the map of "
-              << a.errormap_dir << "; not started\n";
+    std::cerr << cmd << ": " << given.errors.size() << " error(s) in the map of " << a.errormap_dir
+              << "; not started\n";
     return kExitDataError;
   }
   citymodels::LoadOptions load;

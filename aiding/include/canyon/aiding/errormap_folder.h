@@ -120,9 +120,9 @@ gnss::Parsed<std::optional<citymodels::CityMesh>> RebuildCity(const ErrorMapFold
 // (WriteErrorMapPng with `mesh` and `png`; png.title "" takes ErrorMapTitle). No error, or what
 // could not be written ("DIR/errormap.csv: cannot write").
 std::optional<gnss::Diagnostic> WriteErrorMapFolder(const std::string& dir,
-                                const ErrorMap& map,
-                                const ErrorMapMetadata& meta,
-                                const citymodels::CityMesh* mesh,
-                                ErrorMapPngOptions png = {});
+                                                    const ErrorMap& map,
+                                                    const ErrorMapMetadata& meta,
+                                                    const citymodels::CityMesh* mesh,
+                                                    ErrorMapPngOptions png = {});
 
 }  // namespace canyon::aiding

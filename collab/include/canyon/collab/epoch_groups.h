@@ -35,8 +35,8 @@ template <typename Member, typename Extra = std::nullptr_t>
 class EpochGroups {
  public:
   struct Group {
-    gnss::GpsTime time;    // the earliest time tag in it
-    gnss::GpsTime latest;  // the latest
+    gnss::GpsTime time;                         // the earliest time tag in it
+    gnss::GpsTime latest;                       // the latest
     std::map<std::string, Member> by_receiver;  // one member per receiver, in id order
     Extra extra{};
   };
@@ -59,8 +59,8 @@ class EpochGroups {
         return {&g, false};
       }
     }
-    const auto at = std::upper_bound(
-        open_.begin(), open_.end(), t, [](const gnss::GpsTime& v, const Group& x) {
+    const auto at =
+        std::upper_bound(open_.begin(), open_.end(), t, [](const gnss::GpsTime& v, const Group& x) {
           return v < x.time;
         });
     Group& g = *open_.insert(at, Group{t, t, {}, Extra{}});

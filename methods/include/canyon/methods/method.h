@@ -20,7 +20,16 @@
 
 namespace canyon::methods {
 
-enum class Method : std::uint8_t { kLs, kWlsFde, kSdm, kSdmNeWls, kFgo, kSdmFgo, kCpDd2cc, kCp3dma };
+enum class Method : std::uint8_t {
+  kLs,
+  kWlsFde,
+  kSdm,
+  kSdmNeWls,
+  kFgo,
+  kSdmFgo,
+  kCpDd2cc,
+  kCp3dma
+};
 
 struct MethodInfo {
   Method method;

@@ -1,6 +1,6 @@
-// The figures of the offline run (`canyon run`): per receiver its horizontal error over time and its solutions
-// east/north of the truth, one series per method (canyon::plot), and the predicted error map
-// with the receivers marked on it.
+// The figures of the offline run (`canyon run`): per receiver its horizontal error over time and
+// its solutions east/north of the truth, one series per method (canyon::plot), and the predicted
+// error map with the receivers marked on it.
 #pragma once
 
 #include <string>
