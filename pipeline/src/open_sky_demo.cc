@@ -10,6 +10,7 @@
 #include "canyon/gnss/rinex_nav.h"
 #include "canyon/gnss/rinex_obs.h"
 #include "canyon/gnss/spp.h"
+#include "canyon/gnss/statistics.h"
 #include "canyon/sim/constellation.h"
 #include "canyon/sim/open_sky.h"
 
@@ -28,12 +29,6 @@ constexpr DemoReceiver kReceivers[] = {
     {"RX4", 22.298739, 114.179484},
     {"RX5", 22.298650, 114.178760},
 };
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
 
 struct ErrorStats {
   std::size_t epochs = 0;
@@ -122,7 +117,7 @@ OpenSkyDemoResult RunOpenSkyDemo(const OpenSkyDemoOptions& a) {
     row.solved = s.horizontal_m.size();
     if (row.solved > 0) {
       const double n = static_cast<double>(row.solved);
-      row.h_median_m = Median(s.horizontal_m);
+      row.h_median_m = gnss::Median(s.horizontal_m);
       row.h_mean_m = s.h_sum_m / n;
       row.v_mean_m = s.v_sum_m / n;
     }

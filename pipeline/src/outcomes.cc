@@ -7,6 +7,7 @@
 
 #include "canyon/collab/method_fix.h"
 #include "canyon/gnss/frames.h"
+#include "canyon/gnss/statistics.h"
 
 namespace canyon::pipeline {
 namespace {
@@ -50,14 +51,6 @@ MethodStats StatsOf(const ReceiverOutcome& rx, methods::Method method) {
   return m;
 }
 
-// The median (mean of the middle two for an even count); NaN when empty.
-double Median(std::vector<double> v) {
-  if (v.empty()) return kNaN;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 // The worst class among the most frequent.
 aiding::ErrorClass MostFrequentClass(const std::array<std::size_t, 3>& counts) {
   std::size_t best = 2;
@@ -94,9 +87,9 @@ void ClassesOf(const ReceiverOutcome& rx,
     own_m.push_back(*own);
   }
   s.corrected_with_truth = cp_m.size();
-  s.cp_3dma_corrected_median_m = Median(cp_m);
+  s.cp_3dma_corrected_median_m = gnss::Median(cp_m);
   s.cp_3dma_corrected_p95_m = P95(cp_m);
-  s.layer_one_corrected_median_m = Median(own_m);
+  s.layer_one_corrected_median_m = gnss::Median(own_m);
   s.layer_one_corrected_p95_m = P95(own_m);
 }
 
@@ -145,7 +138,7 @@ std::vector<ReceiverSummary> Summarize(const std::vector<ReceiverOutcome>& recei
     s.outcome = &rx;
     for (const methods::Method m : methods) s.methods.push_back(StatsOf(rx, m));
     s.predicted_class = MostFrequentClass(rx.predicted_class_epochs);
-    s.predicted_error_m = Median(rx.predicted_errors_m);
+    s.predicted_error_m = gnss::Median(rx.predicted_errors_m);
     const MethodStats ls = StatsOf(rx, methods::Method::kLs);  // whether or not LS is reported
     if (ls.epochs > 0) {
       s.ls_mean_m = ls.mean_m;
