@@ -156,7 +156,10 @@ std::vector<DiffractionPath> FindDiffractions(const Scene& scene,
       p.face_triangle[static_cast<std::size_t>(k)] = t;
       p.face_material[static_cast<std::size_t>(k)] = scene.mesh().triangle_material[t];
     }
-    p.extra_path_m = distance_m + rq.dot(s_enu);
+    // |rq| + rq.s >= 0 for the unit s (Cauchy-Schwarz); on an edge point all but on the line of
+    // sight the sum cancels to a round-off of a few nanometres either side of 0, kept at 0 so
+    // that no ray arrives before the direct one.
+    p.extra_path_m = std::max(0.0, distance_m + rq.dot(s_enu));
     p.distance_m = distance_m;
     p.beta0_rad = std::acos(std::clamp(cos_beta0, -1.0, 1.0));
     p.phi_incident_rad = AngleFromZeroFace(s_enu, t0, n0);
