@@ -190,12 +190,18 @@ DdMatchResult DdShadowMatch(std::span<const aiding::Candidate> candidates,
     if (dropped[h]) result.helpers_dropped.push_back(h);
   }
   std::vector<std::size_t> used;
+  result.helper_common.assign(helpers.size(), 0);
+  result.helper_used.assign(helpers.size(), false);
   for (std::size_t h = 0; h < helpers.size(); ++h) {
     if (dropped[h]) continue;
     const auto common = std::count_if(sats.begin(), sats.end(), [&](const auto* o) {
       return terms[h].count(o->sat) > 0;
     });
-    if (common >= options.min_satellites) used.push_back(h);
+    result.helper_common[h] = static_cast<int>(common);
+    if (common >= options.min_satellites) {
+      used.push_back(h);
+      result.helper_used[h] = true;
+    }
   }
   result.num_helpers = static_cast<int>(used.size());
   if (used.empty() || candidates.empty()) return result;
@@ -240,6 +246,7 @@ DdMatchResult DdShadowMatch(std::span<const aiding::Candidate> candidates,
   result.num_satellites = static_cast<int>(t.size());
   if (t.empty()) {
     result.num_helpers = 0;
+    result.helper_used.assign(helpers.size(), false);
     return result;
   }
 
@@ -330,12 +337,15 @@ std::int64_t StaticCostMemory::Key(const Eigen::Vector3d& pos_enu) const {
 
 std::vector<double> StaticCostMemory::Update(std::span<const aiding::Candidate> candidates,
                                              std::span<const double> cost,
-                                             const gnss::GpsTime& t) {
+                                             const gnss::GpsTime& t,
+                                             std::vector<double>* weights) {
   assert(candidates.size() == cost.size());
   std::vector<double> average(cost.size());
+  if (weights != nullptr) weights->assign(cost.size(), 0.0);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     DecayingMean<double>& p = points_.try_emplace(Key(candidates[i].pos_enu), 0.0).first->second;
     average[i] = p.Add(cost[i], t, time_constant_s_);
+    if (weights != nullptr) (*weights)[i] = p.weight;
   }
   ++epochs_;
   // Points left behind by the centre and forgotten: at most a search area's worth is kept

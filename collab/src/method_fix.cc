@@ -38,6 +38,8 @@ methods::MethodFix Collaborative(const ReceiverEpochResult& r,
   if (cp.status != CollabStatus::kNoFix) pos = cp.pos_ecef;
   methods::MethodFix f = Borrowed(r, method, pos);
   f.collab_status = std::string(ToString(cp.status));
+  // A correction the guard rejected left the position the receiver's own: no helper entered it.
+  if (cp.status == CollabStatus::kCorrectionRejected) return f;
   for (const HelperContribution& h : cp.helpers) {
     if (h.used) f.helpers.push_back(h.helper_id);
   }

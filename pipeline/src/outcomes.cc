@@ -117,14 +117,14 @@ void Record(const collab::ReceiverEpochResult& r, ReceiverOutcome& out) {
     if (r.cp_3dma.helpers.empty())
       ++out.helper_refusals["no candidate (no receiver predicted good)"];
   }
+  if (r.cp_3dma.status == collab::CollabStatus::kCorrectionRejected) ++out.rejected_epochs;
+  out.cp_3dma_path = r.cp_3dma.path;
+  if (r.own_pos_ecef) ++out.own_choice_epochs[static_cast<std::size_t>(r.own_choice)];
   for (const collab::HelperContribution& h : r.cp_3dma.helpers) {
     if (h.used) {
-      ++out.helper_epochs[h.helper_id];
-    } else if (!h.note.empty()) {
-      // The reason without its numbers and details, so that epochs add up.
-      std::string reason = h.note.substr(0, h.note.find(" ("));
-      if (reason.rfind("disagrees", 0) == 0) reason = "disagrees with the other candidates";
-      ++out.helper_refusals[reason];
+      if (r.cp_3dma.status == collab::CollabStatus::kCorrected) ++out.helper_epochs[h.helper_id];
+    } else if (h.refusal != collab::HelperRefusal::kNone) {
+      ++out.helper_refusals[std::string(collab::ToString(h.refusal))];
     }
   }
 }

@@ -198,6 +198,7 @@ RunDescription Describe(const RunSetup& setup,
   std::vector<std::string> ids;
   for (const scenarios::ReceiverSpec& r : p.scenario.receivers) ids.push_back(r.id);
   d.layer_one = LayerOneText(co, ids);
+  d.cp_3dma = Cp3dmaText(co);
   d.has_sim_folder = simulated > 0;
   if (!p.mesh) {
     d.notes.push_back(
@@ -434,6 +435,7 @@ RunResult RunScenario(const scenarios::Scenario& scenario,
     }
   }
   co.static_memory_s = options.static_memory_s;
+  ApplyCp3dma(options.cp3dma, co);
   for (ReceiverOutcome& out : r.outcomes) {
     out.layer_one =
         co.UsesFactorGraph(out.id) ? collab::LayerOne::kFactorGraph : collab::LayerOne::kSnapshot;

@@ -35,7 +35,7 @@ std::string Fixed(double v, int decimals, const char* none) {
 }
 
 std::string_view ResultsCsvHeader() {
-  return "receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class";
+  return "receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class,path";
 }
 
 void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summaries) {
@@ -47,7 +47,10 @@ void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summ
       out << s.outcome->id << ',' << methods::ToString(m.method) << ',' << m.epochs << ','
           << availability << ',' << Fixed3(m.mean_m) << ',' << Fixed3(m.std_m) << ','
           << Fixed3(m.median_m) << ',' << Fixed3(m.p95_m) << ','
-          << aiding::ToString(s.predicted_class) << '\n';
+          << aiding::ToString(s.predicted_class) << ','
+          << (m.method == methods::Method::kCp3dma ? collab::ToString(s.outcome->cp_3dma_path)
+                                                   : "")
+          << '\n';
     }
   }
 }
@@ -102,6 +105,7 @@ void WriteReportMarkdown(std::ostream& out,
       << "- receivers: " << run.receivers << "\n"
       << "- predicted error map: " << run.map << "\n";
   if (!run.layer_one.empty()) out << "- layer one: " << run.layer_one << "\n";
+  if (!run.cp_3dma.empty()) out << "- CP-3DMA: " << run.cp_3dma << "\n";
   for (const std::string& n : run.notes) out << "- " << n << "\n";
   out << "\nMethods:\n\n";
   for (const methods::Method m : methods)
@@ -170,7 +174,7 @@ void WriteReportMarkdown(std::ostream& out,
   bool any = false;
   for (const ReceiverSummary& s : summaries) {
     const ReceiverOutcome& rx = *s.outcome;
-    if (rx.corrected_epochs == 0 && rx.no_helper_epochs == 0) continue;
+    if (rx.corrected_epochs == 0 && rx.no_helper_epochs == 0 && rx.rejected_epochs == 0) continue;
     any = true;
     out << "- " << rx.id << " (" << ClassName(s.predicted_class) << "): corrected in "
         << rx.corrected_epochs << " of " << Epochs(rx.epochs);
@@ -190,6 +194,10 @@ void WriteReportMarkdown(std::ostream& out,
       out << "; no helper gave a baseline in " << Epochs(rx.no_helper_epochs)
           << " (its own solution kept)";
     }
+    if (rx.rejected_epochs > 0) {
+      out << "; the guard rejected the correction in " << Epochs(rx.rejected_epochs)
+          << " (its own answer better supported)";
+    }
     if (!rx.helper_refusals.empty()) {
       std::vector<std::pair<std::string, std::size_t>> why(rx.helper_refusals.begin(),
                                                            rx.helper_refusals.end());
@@ -203,6 +211,12 @@ void WriteReportMarkdown(std::ostream& out,
     out << "\n";
   }
   if (!any) out << "No receiver was corrected: none was predicted bad in any epoch.\n";
+  out << "\nThe own answer of every receiver (what CP-3DMA gives it when it does not correct it), "
+         "epochs: layer one's position / sdm-ne-wls / wls-fde:\n\n";
+  for (const ReceiverSummary& s : summaries) {
+    const auto& n = s.outcome->own_choice_epochs;
+    out << "- " << s.outcome->id << ": " << n[0] << " / " << n[1] << " / " << n[2] << "\n";
+  }
   bool corrected = false;
   for (const ReceiverSummary& s : summaries) corrected = corrected || s.corrected_with_truth > 0;
   if (corrected) {

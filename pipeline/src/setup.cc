@@ -104,4 +104,20 @@ std::string LayerOneText(const collab::CollabOptions& options,
   return "the factor graph (fgo, sdm-fgo) for " + fgo + "; the snapshot for " + snapshot;
 }
 
+void ApplyCp3dma(const Cp3dmaChoice& choice, collab::CollabOptions& options) {
+  options.cp3dma_path = choice.path;
+  options.own_choice = choice.guard;
+  options.guard_correction = choice.guard;
+}
+
+std::string Cp3dmaText(const collab::CollabOptions& options) {
+  std::string s(collab::ToString(options.cp3dma_path));
+  s += options.cp3dma_path == collab::Cp3dmaPath::kDdBaseline
+           ? " (the paper's: each good helper's SDM position plus its DD baseline)"
+           : " (shadow matching on the single differences against the helpers)";
+  s += options.own_choice ? ", own answer chosen" : ", own answer layer one's";
+  s += options.guard_correction ? ", corrections guarded" : ", every correction applied";
+  return s;
+}
+
 }  // namespace canyon::pipeline

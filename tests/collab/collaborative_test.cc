@@ -5,6 +5,7 @@
 // CP-3DMA), the good receivers left as they are; a bad
 // receiver without a good helper. The table printed is the one of docs/collab.md.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -139,6 +140,10 @@ RunSummary RunAll(const FiveReceivers& f,
       if (r.cp_3dma.status != CollabStatus::kNoFix) {
         e["cp-3dma"].Add(r.cp_3dma.pos_ecef, f.truth_ecef[i]);
       }
+      if (gnss::HasPosition(r.aided.solution.status)) {
+        e["sdm-ne-wls"].Add(r.aided.solution.rx_pos_ecef, f.truth_ecef[i]);
+      }
+      if (r.own_pos_ecef) e["own"].Add(*r.own_pos_ecef, f.truth_ecef[i]);
       ++s.classes[r.id][r.predicted_class];
       if (r.cp_3dma.status == CollabStatus::kCorrected) ++s.corrected[r.id];
     }
@@ -159,14 +164,15 @@ aiding::ErrorClass MostFrequent(const std::map<aiding::ErrorClass, int>& counts)
 TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
   const FiveReceivers& f = Shared();
   const RunSummary s = RunAll(f, Options(f));
-  std::printf("%-4s %-8s %9s %9s %9s %9s %9s  %s\n", "rx", "class", "ls", "wls-fde", "sdm",
-              "cp-dd2cc", "cp-3dma", "epochs corrected (CP-3DMA)");
+  std::printf("%-4s %-8s %9s %9s %9s %10s %9s %9s %9s  %s\n", "rx", "class", "ls", "wls-fde",
+              "sdm", "sdm-ne-wls", "own", "cp-dd2cc", "cp-3dma", "epochs corrected (CP-3DMA)");
   for (const auto& [id, e] : s.errors) {
-    std::printf("%-4s %-8s %7.2f m %7.2f m %7.2f m %7.2f m %7.2f m  %d/%zu\n", id.c_str(),
-                std::string(aiding::ToString(MostFrequent(s.classes.at(id)))).c_str(),
+    std::printf("%-4s %-8s %7.2f m %7.2f m %7.2f m %8.2f m %7.2f m %7.2f m %7.2f m  %d/%zu\n",
+                id.c_str(), std::string(aiding::ToString(MostFrequent(s.classes.at(id)))).c_str(),
                 e.at("ls").Mean(), e.at("wls-fde").Mean(), e.at("sdm").Mean(),
-                e.at("cp-dd2cc").Mean(), e.at("cp-3dma").Mean(),
-                s.corrected.count(id) ? s.corrected.at(id) : 0, e.at("ls").v.size());
+                e.at("sdm-ne-wls").Mean(), e.at("own").Mean(), e.at("cp-dd2cc").Mean(),
+                e.at("cp-3dma").Mean(), s.corrected.count(id) ? s.corrected.at(id) : 0,
+                e.at("ls").v.size());
   }
   // The open-sky receivers are good, the one in the canyon bad (the map's classes at their
   // positions, most frequent over the epochs).
@@ -183,24 +189,45 @@ TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
       EXPECT_EQ(e.at(m).v.size(), s.epochs.size()) << id << " " << m;  // every epoch solved
     }
   }
-  // Good receivers are never corrected: CP-3DMA keeps their own position, which the truth
-  // finds within metres (5.5 m mean, 11.8 m at most over these 120 s: shadow matching in the
-  // open sky has little to match, RX1's SDM is 7.6 m off where its WLS-FDE is 2.0 m).
-  Errors good;
+  // Good receivers are never corrected: CP-3DMA gives them their own answer (stage 4), the
+  // one of their own positions (SDM, sdm-ne-wls, WLS-FDE) of the lowest match cost against the
+  // helpers, the first of sdm-ne-wls, SDM, WLS-FDE on equal costs; the truth finds it within
+  // metres (2.8 m mean, 8.4 m at most over these 120 s; their SDM positions 5.5 and 11.8 m,
+  // RX1's SDM 7.6 m off where its WLS-FDE is 2.0 m: shadow matching in the open sky has little
+  // to match).
+  int good = 0;
+  std::array<int, 3> chosen{};
+  Errors good_errors;
   for (const auto& epoch : s.epochs) {
     for (std::size_t i = 0; i < epoch.size(); ++i) {
       const ReceiverEpochResult& r = epoch[i];
       if (r.predicted_class != aiding::ErrorClass::kGood) continue;
+      ++good;
       EXPECT_EQ(r.cp_3dma.status, CollabStatus::kOwn) << r.id;
-      good.Add(r.cp_3dma.pos_ecef, f.truth_ecef[i]);
+      ASSERT_TRUE(r.own_pos_ecef.has_value());
+      EXPECT_EQ(r.cp_3dma.pos_ecef, *r.own_pos_ecef) << r.id;
+      const auto k = static_cast<std::size_t>(r.own_choice);
+      ++chosen[k];
+      const Eigen::Vector3d expected = k == 0   ? *r.layer_one_pos_ecef
+                                       : k == 1 ? r.aided.solution.rx_pos_ecef
+                                                : r.aided.initial.rx_pos_ecef;
+      EXPECT_EQ(*r.own_pos_ecef, expected) << r.id;
+      good_errors.Add(r.cp_3dma.pos_ecef, f.truth_ecef[i]);
+      if (std::isnan(r.own_cost[0])) continue;  // no helper: no costs
+      for (const std::size_t other : {0u, 1u, 2u}) {
+        if (!std::isnan(r.own_cost[other])) EXPECT_LE(r.own_cost[k], r.own_cost[other]) << r.id;
+      }
     }
   }
-  ASSERT_GT(good.v.size(), s.epochs.size());  // RX1 and RX2 at least
-  const double good_max_m = *std::max_element(good.v.begin(), good.v.end());
+  std::printf("good receivers' own answer: layer one %d, sdm-ne-wls %d, wls-fde %d of %d\n",
+              chosen[0], chosen[1], chosen[2], good);
+  EXPECT_GT(chosen[1] + chosen[2], 0);  // not always the SDM position
+  ASSERT_GT(good_errors.v.size(), s.epochs.size());  // RX1 and RX2 at least
+  const double good_max_m = *std::max_element(good_errors.v.begin(), good_errors.v.end());
   std::printf("CP-3DMA of the good receivers' %zu epochs: mean %.2f m, max %.2f m from the truth\n",
-              good.v.size(), good.Mean(), good_max_m);
-  EXPECT_LT(good.Mean(), 8.0);
-  EXPECT_LT(good_max_m, 15.0);
+              good_errors.v.size(), good_errors.Mean(), good_max_m);
+  EXPECT_LT(good_errors.Mean(), 4.0);
+  EXPECT_LT(good_max_m, 12.0);
 }
 
 // The check of the helpers against each other (dd_shadow_matching.h), with the two open-sky
@@ -421,7 +448,7 @@ TEST(Collaborative, ABiasedHelperMovesNoStaticReceiverByMoreThanTwoMetres) {
 }
 
 // The bad receiver with only a medium and another bad one beside it: no helper, so it keeps
-// its own (SDM) position and says so.
+// its own answer and says so.
 TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
   const FiveReceivers& f = Shared();
   CollaborativeSolver solver(*f.p.scene, f.map, Options(f));
@@ -440,14 +467,22 @@ TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
     ++bad;
     EXPECT_EQ(rx5.cp_3dma.status, CollabStatus::kNoHelper);
     EXPECT_TRUE(rx5.cp_3dma.helpers.empty());
-    // Its own position is the one the run with all five receivers finds for RX5 before any
-    // correction (a receiver's layer one does not depend on the others).
+    // Without a helper nothing tells its own positions apart: sdm-ne-wls when its integrity
+    // check passed, else the SDM position; no cost computed. Both are the ones the run with all
+    // five receivers finds for RX5 before any correction (a receiver's layer one does not
+    // depend on the others).
     ASSERT_EQ(with_helpers[4].id, "RX5");
-    ASSERT_TRUE(with_helpers[4].sdm_pos_ecef.has_value());
-    EXPECT_EQ(rx5.cp_3dma.pos_ecef, *with_helpers[4].sdm_pos_ecef) << "epoch " << k;
+    const ReceiverEpochResult& rx5_of_five = with_helpers[4];
+    ASSERT_TRUE(rx5_of_five.sdm_pos_ecef.has_value());
+    const bool passed = rx5_of_five.aided.integrity == gnss::Integrity::kPassed;
+    EXPECT_EQ(rx5.own_choice, passed ? OwnChoice::kSdmNeWls : OwnChoice::kLayerOne);
+    EXPECT_EQ(rx5.cp_3dma.pos_ecef,
+              passed ? rx5_of_five.aided.solution.rx_pos_ecef : *rx5_of_five.sdm_pos_ecef)
+        << "epoch " << k;
+    EXPECT_TRUE(std::isnan(rx5.own_cost[0]));
     alone.Add(rx5.cp_3dma.pos_ecef, f.truth_ecef[4]);
-    if (with_helpers[4].cp_3dma.status == CollabStatus::kCorrected) {
-      helped.Add(with_helpers[4].cp_3dma.pos_ecef, f.truth_ecef[4]);
+    if (rx5_of_five.cp_3dma.status == CollabStatus::kCorrected) {
+      helped.Add(rx5_of_five.cp_3dma.pos_ecef, f.truth_ecef[4]);
     }
   }
   EXPECT_GT(bad, 15);
@@ -630,6 +665,15 @@ TEST(Collaborative, OptionsNameTheInvalidMember) {
   o = CollabOptions();
   o.fgo_dd_match_radius_m = NAN;
   EXPECT_EQ(o.Validate(), "CollabOptions::fgo_dd_match_radius_m = nan, must be in (0, 1000]");
+  o = CollabOptions();
+  o.fgo_prior_min_sigma_m = -2.0;
+  EXPECT_EQ(o.Validate(), "CollabOptions::fgo_prior_min_sigma_m = -2.000, must be > 0");
+  o = CollabOptions();
+  o.guard_min_cost_gain = NAN;
+  EXPECT_EQ(o.Validate(), "CollabOptions::guard_min_cost_gain = nan, must be >= 0");
+  o = CollabOptions();
+  o.dd_match.sigma_m = 0.0;  // the match's own message, with its value
+  EXPECT_EQ(o.Validate(), "DdMatchOptions::sigma_m = 0.000, must be > 0");
   o = CollabOptions();
   o.sdm_fgo.fgo.window_s = 0.0;
   fusion::FgoOptions fgo;

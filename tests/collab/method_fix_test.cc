@@ -208,5 +208,32 @@ TEST(MethodFix, WithoutAFactorGraphOrAnSppPosition) {
   EXPECT_FALSE(FixesOf(no_spp).predicted_error_m.has_value());
 }
 
+// A correction CP-3DMA's guard rejected: the receiver keeps its own answer, so the fix is that
+// position, "correction-rejected" (19 characters, within the message's 24), and no helper
+// entered it, although the helpers tried were used by the correction computed.
+TEST(MethodFix, ARejectedCorrectionKeepsTheOwnAnswerWithoutHelpers) {
+  ReceiverEpochResult r = SampleResult();
+  r.own_choice = OwnChoice::kWlsFde;
+  r.own_pos_ecef = r.aided.initial.rx_pos_ecef;
+  r.cp_3dma.status = CollabStatus::kCorrectionRejected;
+  r.cp_3dma.pos_ecef = *r.own_pos_ecef;
+  r.cp_3dma.correction_pos_ecef = Eigen::Vector3d(-2418010.0, 5385010.0, 2405010.0);
+  const methods::MethodFix f = FixOf(r, Method::kCp3dma);
+  EXPECT_TRUE(f.has_position);
+  EXPECT_EQ(f.solution.rx_pos_ecef, r.aided.initial.rx_pos_ecef);
+  EXPECT_EQ(f.collab_status, "correction-rejected");
+  EXPECT_TRUE(f.helpers.empty());
+
+  const dds::Result<msg::Solution> m = dds::ToSolutionMessage(FixesOf(r));
+  ASSERT_TRUE(m.ok()) << m.error;
+  const std::vector<dds::AgentSolution> back =
+      dds::SolutionsFromMessage(ThroughCdr<msg::SolutionPubSubType>(m.value));
+  ASSERT_EQ(back.size(), methods::kNumMethods);
+  const dds::AgentSolution& cp = back[methods::Index(Method::kCp3dma)];
+  EXPECT_EQ(cp.collab_status, "correction-rejected");
+  EXPECT_TRUE(cp.helpers.empty());
+  EXPECT_EQ(cp.solution.rx_pos_ecef, r.aided.initial.rx_pos_ecef);
+}
+
 }  // namespace
 }  // namespace canyon::collab

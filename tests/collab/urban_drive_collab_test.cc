@@ -316,6 +316,15 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
       P95(cp_fgo),
       gnss::Median(sdm_fgo),
       P95(sdm_fgo));
+  const auto mean = [](const std::vector<double>& v) {
+    double sum = 0.0;
+    for (const double x : v) sum += x;
+    return v.empty() ? NAN : sum / static_cast<double>(v.size());
+  };
+  std::printf("all cars, mean: wls-fde %.2f, sdm %.2f (snapshot run), cp-3dma snapshot %.2f, "
+              "cp-3dma fgo %.2f, sdm-fgo %.2f m\n",
+              mean(AllCars(snapshot, "wls-fde")), mean(AllCars(snapshot, "sdm")),
+              mean(cp_snapshot), mean(cp_fgo), mean(sdm_fgo));
   EXPECT_LT(gnss::Median(cp_fgo), 0.5 * gnss::Median(cp_snapshot));
   EXPECT_LT(P95(cp_fgo), 0.5 * P95(cp_snapshot));
   EXPECT_LE(gnss::Median(cp_fgo), gnss::Median(sdm_fgo) + 0.25);

@@ -5,7 +5,9 @@
 // their errors, one row per receiver and method. `--open-sky` runs the same five positions on
 // four constellations without the city, solved with SPP (the first demo, kept for quick checks).
 #include <cstdio>
+#include <iostream>
 #include <memory>
+#include <string>
 
 #include "canyon/pipeline/open_sky_demo.h"
 #include "canyon/scenarios/scenario.h"
@@ -24,6 +26,7 @@ struct DemoArgs {
   std::uint64_t seed = 1;
   bool open_sky = false;
   int threads = 0;
+  Cp3dmaArgs cp3dma;  // --cp-3dma-path, --cp-3dma-guard (canyon run's)
   bool quiet = false;
 };
 
@@ -37,6 +40,10 @@ int RunCityDemo(const DemoArgs& a) {
   }
   scenario.value.seed = a.seed;
   RunArgs run;
+  if (const std::string usage = ParseCp3dma(a.cp3dma, run.run.cp3dma); !usage.empty()) {
+    std::cerr << "canyon demo: " << usage << '\n';
+    return kExitUsage;
+  }
   run.run.out_dir = a.out_dir;
   run.run.threads = a.threads;
   run.run.duration_s = a.duration_s;
@@ -115,6 +122,7 @@ void RegisterDemo(CLI::App& app, CommandRegistry& registry) {
       ->capture_default_str();
   sub->add_flag("--open-sky", args->open_sky,
                 "no city: the five positions under an open sky, GPS + GLONASS + Galileo + BeiDou");
+  AddCp3dmaOptions(*sub, args->cp3dma);
   sub->add_flag("-q,--quiet", args->quiet, "no progress and no summary on stderr");
   sub->final_callback([&registry, args] {
     registry.Set([args] { return args->open_sky ? RunOpenSkyDemo(*args) : RunCityDemo(*args); });

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,6 +26,7 @@ struct RunCliArgs {
   std::string scenario_path;
   std::string methods;  // "": pipeline::RunOptions::methods' default
   std::string layer_one = "auto";
+  Cp3dmaArgs cp3dma;
   RunArgs run;
 };
 
@@ -46,6 +48,34 @@ std::vector<methods::Method> ParseMethods(const std::string& list, std::string* 
 }
 
 }  // namespace
+
+void AddCp3dmaOptions(CLI::App& sub, Cp3dmaArgs& args) {
+  sub.add_option("--cp-3dma-path",
+                 args.path,
+                 "how CP-3DMA corrects a bad receiver: sd-shadow-matching (shadow matching on "
+                 "its single differences against the helpers) or dd-baseline (the paper's "
+                 "r_SDM,good + DD baseline)")
+      ->capture_default_str();
+  sub.add_option("--cp-3dma-guard",
+                 args.guard,
+                 "on: a receiver's own answer is the best supported of its own positions and a "
+                 "correction is applied only when better supported; off: the paper's, its SDM "
+                 "position and every correction")
+      ->capture_default_str();
+}
+
+std::string ParseCp3dma(const Cp3dmaArgs& args, pipeline::Cp3dmaChoice& choice) {
+  const std::optional<collab::Cp3dmaPath> path = collab::Cp3dmaPathFromString(args.path);
+  if (!path) {
+    return "--cp-3dma-path: expected sd-shadow-matching or dd-baseline, got '" + args.path + "'";
+  }
+  if (args.guard != "on" && args.guard != "off") {
+    return "--cp-3dma-guard: expected on or off, got '" + args.guard + "'";
+  }
+  choice.path = *path;
+  choice.guard = args.guard == "on";
+  return "";
+}
 
 int RunLoadedScenario(const scenarios::Scenario& scenario,
                       const RunArgs& a,
@@ -77,6 +107,10 @@ int RunRun(const RunCliArgs& cli) {
     return kExitUsage;
   }
   a.run.layer_one = *layer_one;
+  if (usage = ParseCp3dma(cli.cp3dma, a.run.cp3dma); !usage.empty()) {
+    std::cerr << cmd << ": " << usage << '\n';
+    return kExitUsage;
+  }
   if (a.run.threads < 0) {
     std::cerr << cmd << ": --threads: must be >= 0 (0 = all hardware threads)\n";
     return kExitUsage;
@@ -145,6 +179,7 @@ void RegisterRun(CLI::App& app, CommandRegistry& registry) {
                   "the time constant of that average (s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  AddCp3dmaOptions(*sub, args->cp3dma);
   sub->add_flag("-q,--quiet", args->run.quiet, "no progress and no summary on stderr");
   sub->final_callback([&registry, args] {
     args->strict = registry.input().strict;

@@ -144,16 +144,20 @@ void PrintRunSummary(const std::string& cmd,
   PrintSummaryTable(stdout, run.summaries);
   for (const pipeline::ReceiverSummary& s : run.summaries) {
     const pipeline::ReceiverOutcome& rx = *s.outcome;
-    if (rx.corrected_epochs == 0) continue;
+    if (rx.corrected_epochs == 0 && rx.rejected_epochs == 0) continue;
     std::string helpers;
     for (const auto& [id, epochs] : rx.helper_epochs) {
       helpers += (helpers.empty() ? "" : ", ") + id + " " + std::to_string(epochs);
     }
-    std::printf("%s corrected by CP-3DMA in %zu of %zu epochs (helpers: %s)\n",
+    std::printf("%s corrected by CP-3DMA in %zu of %zu epochs (helpers: %s)",
                 rx.id.c_str(),
                 rx.corrected_epochs,
                 rx.epochs,
                 helpers.c_str());
+    if (rx.rejected_epochs > 0) {
+      std::printf("; %zu correction(s) rejected by the guard", rx.rejected_epochs);
+    }
+    std::printf("\n");
   }
   std::printf(
       "files in %s: results.csv, epochs.csv, report.md, <receiver>-<method>.pos, "

@@ -27,6 +27,7 @@
 #include "canyon/server/live_server.h"
 #include "commands.h"
 #include "report.h"
+#include "run_command.h"
 #include "run_print.h"
 
 namespace canyon::tools {
@@ -53,6 +54,7 @@ struct ServerCliArgs {
   int threads = 0;
   int max_agents = dds::QosOptions{}.max_agents;
   std::string layer_one = "auto";
+  Cp3dmaArgs cp3dma;  // --cp-3dma-path, --cp-3dma-guard (canyon run's)
   bool quiet = false;
 };
 
@@ -104,7 +106,8 @@ std::string CheckUsage(const ServerCliArgs& a) {
   if (!pipeline::LayerOneChoiceFromString(a.layer_one)) {
     return "--layer-one: expected auto, snapshot or fgo, got '" + a.layer_one + "'";
   }
-  return "";
+  pipeline::Cp3dmaChoice cp3dma;
+  return ParseCp3dma(a.cp3dma, cp3dma);
 }
 
 // The city, its scene and the map the solver needs, whichever way they were given.
@@ -230,6 +233,9 @@ int RunServer(const ServerCliArgs& a) {
   collab::CollabOptions co = collab::CollabOptions::ForSystems(city.systems, a.threads);
   pipeline::ApplyLayerOne(
       layer_one, city.setup ? &city.setup->prepared.scenario.receivers : nullptr, co);
+  pipeline::Cp3dmaChoice cp3dma;
+  ParseCp3dma(a.cp3dma, cp3dma);  // checked by CheckUsage
+  pipeline::ApplyCp3dma(cp3dma, co);
   if (const std::string invalid = co.Validate(); !invalid.empty()) {
     std::cerr << cmd << ": " << invalid << '\n';
     return kExitSoftware;
@@ -278,12 +284,13 @@ int RunServer(const ServerCliArgs& a) {
       layer_one = "the factor graph for " + ids + ", the snapshot for the others";
     }
     std::fprintf(stderr,
-                 "%s: serving on domain %d (%s), map %s; layer one %s; logs in %s\n",
+                 "%s: serving on domain %d (%s), map %s; layer one %s; CP-3DMA %s; logs in %s\n",
                  cmd,
                  a.domain,
                  a.transport.c_str(),
                  pipeline::MapText(city.map, 0, 0.0).c_str(),
                  layer_one.c_str(),
+                 pipeline::Cp3dmaText(co).c_str(),
                  a.out_dir.c_str());
   }
   const server::ServerSummary s = server.value->Run(g_stop);
@@ -363,6 +370,7 @@ void RegisterServer(CLI::App& app, CommandRegistry& registry) {
                   "snapshot (each epoch on its own), auto (fgo for the scenario's receivers "
                   "with a trajectory; for every agent with --model)")
       ->capture_default_str();
+  AddCp3dmaOptions(*sub, args->cp3dma);
   sub->add_flag("-q,--quiet", args->quiet, "nothing on stderr but errors");
   sub->final_callback([&registry, args] {
     args->strict = registry.input().strict;

@@ -1,26 +1,33 @@
 // Collaborative positioning of several receivers at one epoch (Zhang, Wen & Hsu, "Collaborative
-// GNSS positioning with the aids of 3D city models"; docs/collab.md):
+// GNSS positioning with the aids of 3D city models"; docs/collab.md). SolveEpoch runs these
+// stages, each of them a public member of its own (so that each is testable alone):
 //
-//  1. Every receiver on its own ("layer one" of the double-layer consistency check, Zhang, Wen
-//     & Hsu, PLANS 2018): LS, WLS with FDE, shadow matching around the WLS-FDE fix, the
-//     satellites the skymask at the SDM position predicts NLOS excluded and WLS-FDE on the rest
-//     (sdm-ne-wls). Its class good / medium / bad is the predicted error map's at the SDM
-//     position (the map of aiding/errormap.h).
-//  2. CP-3DMA, the paper's method: every bad receiver b is corrected from the good ones h
-//     (those whose fix is also near the city's ground). By default (dd_shadow_matching) by
-//     shadow matching on its single differences against the helpers, checked against each
-//     other and made into one virtual reference (dd_shadow_matching.h); otherwise as in the
-//     paper,
-//         r_b = r_SDM,h + Δr_DD,h→b,
-//     Δr the code double-difference baseline (gnss/double_difference.h) over the satellites both
-//     kept in layer one, with the DD consistency check ("layer two"); several helpers are
-//     averaged with weights 1 / (predicted error of the helper)^2, after the candidates that
-//     disagree with the others are dropped. Good and medium receivers keep their SDM position
-//     (options let medium receivers help, or be helped).
-//  3. CP-DD2CC, the paper's baseline without the 3D map: no classes; every receiver's position
-//     is the weighted mean of its own WLS-FDE fix and r_wls,h + Δr_DD,h→b for every other
-//     receiver h, each weighted by the inverse of its horizontal variance (the fix's, or the
-//     helper fix's plus the baseline's), with the same two layers but no skymask.
+//  1. Layer one, every receiver on its own ("layer one" of the double-layer consistency
+//     check, Zhang, Wen & Hsu, PLANS 2018; SolveLayerOne): LS, WLS with FDE, shadow matching
+//     around the WLS-FDE fix, the satellites the skymask at the SDM position predicts NLOS
+//     excluded and WLS-FDE on the rest (sdm-ne-wls); or the receiver's factor graph.
+//  2. Classes (Classify): good / medium / bad from the predicted error map (aiding/errormap.h)
+//     at layer one's position, the worse of that and the map's at the WLS-FDE fix by default.
+//  3. The receiver's own answer (ChooseOwn): of the positions it has on its own, the one its
+//     checks trust most (OwnChoice) — what CP-3DMA gives a receiver it does not correct.
+//  4. Helpers (FindHelper): where a receiver whose class lets it help stands, and with which
+//     satellites (HelperPosition).
+//  5. CP-3DMA (SolveCp3dma): every bad receiver b corrected from the helpers, by one of two
+//     paths (Cp3dmaPath):
+//      - kDdBaseline, the paper's: r_b = r_SDM,h + Δr_DD,h→b, each good helper at its SDM
+//        position, Δr the code double-difference baseline (gnss/double_difference.h) over the
+//        satellites both kept in layer one, with the DD consistency check on the bad receiver
+//        ("layer two"); several helpers averaged with weights 1 / (predicted error)^2 after the
+//        candidates that disagree with the others are dropped;
+//      - kSdShadowMatching (default): shadow matching of the bad receiver on its single
+//        differences against the helpers, checked against each other and made into one virtual
+//        reference (dd_shadow_matching.h).
+//     Then the guard (CorrectionCheck): a correction is applied only when the receiver's
+//     own position is inconsistent with the helpers' measurements; otherwise it keeps its own.
+//  6. CP-DD2CC (SolveCpDd2cc), the paper's baseline without the 3D map: no classes; every
+//     receiver's position is the weighted mean of its own WLS-FDE fix and r_wls,h + Δr_DD,h→b
+//     for every other receiver h, each weighted by the inverse of its horizontal variance (the
+//     fix's, or the helper fix's plus the baseline's), with the same two layers but no skymask.
 //
 // Layer one is the snapshot above for every receiver by default. A receiver named in
 // CollabOptions::fgo_receivers (or every one, fgo_all_receivers) is solved by a factor graph of
@@ -36,6 +43,7 @@
 
 #include <array>
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -77,6 +85,18 @@ enum class LayerOne {
 std::string_view ToString(LayerOne layer);  // "snapshot", "fgo"
 std::optional<LayerOne> LayerOneFromString(std::string_view name);
 
+// How CP-3DMA corrects a bad receiver (collaborative.h, stage 5).
+enum class Cp3dmaPath {
+  // Shadow matching of the bad receiver on its single differences against the helpers
+  // (dd_shadow_matching.h): the city and the helpers together choose its position.
+  kSdShadowMatching,
+  // The paper's: r_b = r_SDM,h + Δr_DD,h→b from every good helper at its SDM position, the DD
+  // baseline over the satellites both kept in layer one, with the DD consistency check.
+  kDdBaseline,
+};
+std::string_view ToString(Cp3dmaPath path);  // "sd-shadow-matching", "dd-baseline"
+std::optional<Cp3dmaPath> Cp3dmaPathFromString(std::string_view name);
+
 struct CollabOptions {
   // Layer one: the WLS-FDE fix, shadow matching and the skymask NLOS exclusion (method
   // sdm-ne-wls; aided.spp is the WLS-FDE of the fix and of the final solve).
@@ -91,49 +111,53 @@ struct CollabOptions {
   // Layer two: the inter-receiver double differences and their consistency check.
   gnss::DdOptions dd;
 
+  // CP-3DMA's path. The default is the single-difference shadow matching: on the bad receiver
+  // of five-receivers.yaml (RX5, 600 s) it gives 14.6 m where the paper's DD baseline gives
+  // tens of metres (docs/collab.md, "The two paths"): the bad receiver's own layer one, an
+  // SDM position tens of metres off and the satellites its skymask there kept, is what the
+  // paper's baseline starts from.
+  Cp3dmaPath cp3dma_path = Cp3dmaPath::kSdShadowMatching;
+
   // CP-3DMA: medium receivers help the bad ones too (default: good ones only), and are
   // corrected themselves (default: they keep their own solution).
   bool medium_helps = false;
   bool medium_helped = false;
   // At most this many helpers per corrected receiver: the ones with the lowest predicted error.
   int max_helpers = 4;
-  // Weights use max(predicted error, this) so that a point predicted at 0 m does not take all.
+  // kDdBaseline: weights use max(predicted error, this) so that a point predicted at 0 m does
+  // not take all.
   double min_helper_error_m = 0.5;
-  // Helpers whose corrected positions disagree: with three or more candidates, those farther
-  // than this (horizontally) from the candidates' component-wise median are dropped; with two
-  // that disagree by more, the one of the helper with the lower predicted error is kept.
+  // kDdBaseline: helpers whose corrected positions disagree: with three or more candidates,
+  // those farther than this (horizontally) from the candidates' component-wise median are
+  // dropped; with two that disagree by more, the one of the helper with the lower predicted
+  // error is kept.
   double helper_agreement_m = 10.0;
-  // Where the corrected receiver is, from the city and the helpers together: its skymask NLOS
-  // exclusion at the SDM position is only as good as that position, which for a bad receiver
-  // is tens of metres off, and a DD baseline over a wrongly chosen set carries its NLOS errors.
-  // On (default): shadow matching on the single differences against the helpers
-  // (dd_shadow_matching.h) over the SDM lattice within dd_match_radius_m of its SDM position;
-  // off: the DD baseline from each helper over the satellites both kept in layer one, averaged
-  // (the paper's r_b = r_SDM,h + dr_DD,h->b).
-  bool dd_shadow_matching = true;
-  // The search must reach the truth from the SDM position, which for a bad receiver is often
-  // 50-90 m away (RX5 of five-receivers.yaml: p95 94 m; mean errors 29.8 / 19.2 / 14.8 m with
+  // kSdShadowMatching: the lattice within dd_match_radius_m of the receiver's SDM position.
+  // The search must reach the truth from there, which for a bad receiver is often 50-90 m
+  // away (RX5 of five-receivers.yaml: p95 94 m; mean errors 29.8 / 19.2 / 14.8 m with
   // 40 / 60 / 100 m; 14.8 m with 150 m at twice the time).
   double dd_match_radius_m = 100.0;
-  // Where a helper is: its WLS-FDE fix (default) or its SDM position (the paper's r_SDM,h).
-  // Where every satellite is in line of sight, shadow matching has little to tell candidates
-  // apart and its position is the weaker one (RX1 of five-receivers.yaml, 120 s: SDM 7.57 m,
-  // WLS-FDE 1.97 m); a helper is good because the map says its fix is.
+  // kSdShadowMatching: where a helper is, its fix on the ground (default) or its SDM position
+  // (the paper's r_SDM,h; kDdBaseline always takes that). Where every satellite is in line of
+  // sight, shadow matching has little to tell candidates apart and its position is the weaker
+  // one (RX1 of five-receivers.yaml, 120 s: SDM 7.57 m, WLS-FDE 1.97 m); a helper is good
+  // because the map says its fix is.
   bool helper_at_sdm = false;
-  // A receiver helps from a fix within this of the candidates' height above the city's ground
-  // (aiding::ShadowMatcher::CandidateUp), in metres: its WLS-FDE fix, or, when that is off the
-  // ground (its FDE excluded good satellites and followed faulty ones), the WLS fix without the
-  // fewest satellites (1 .. helper_repair_max_exclusions, 0: no repair) that passes the global
-  // chi-square test on the ground, the smallest statistic first.
+  // kSdShadowMatching: a receiver helps from a fix within this of the candidates' height
+  // above the city's ground (aiding::ShadowMatcher::CandidateUp), in metres: its WLS-FDE fix,
+  // or, when that is off the ground (its FDE excluded good satellites and followed faulty
+  // ones), the WLS fix without the fewest satellites (1 .. helper_repair_max_exclusions, 0: no
+  // repair) that passes the global chi-square test on the ground, the smallest statistic
+  // first.
   double helper_max_height_error_m = 30.0;
   int helper_repair_max_exclusions = 2;
   DdMatchOptions dd_match;
-  // Receivers known to stand still (ids): their CP-3DMA costs are averaged over time per
-  // lattice point (StaticCostMemory, RTKLIB's static mode for the match), with this time
-  // constant (s); their search area stays around the mean of their SDM positions so far; and
-  // as helpers they stand at the mean of their helper fixes so far (the same exponential
-  // memory), so that one epoch's fix, a few metres off after its FDE, does not move the
-  // receivers they help.
+  // Receivers known to stand still (ids), kSdShadowMatching: their CP-3DMA costs are averaged
+  // over time per lattice point (StaticCostMemory, RTKLIB's static mode for the match), with
+  // this time constant (s); their search area stays around the mean of their SDM positions so
+  // far; and as helpers they stand at the mean of their helper fixes so far (the same
+  // exponential memory), so that one epoch's fix, a few metres off after its FDE, does not move
+  // the receivers they help.
   std::set<std::string> static_receivers;
   double static_memory_s = 120.0;
 
@@ -142,6 +166,29 @@ struct CollabOptions {
   // good spot tens of metres away; only a receiver both places call good is trusted as a
   // helper.
   bool class_at_worst_of_sdm_and_fix = true;
+
+  // Stage 4, the receiver's own answer (what CP-3DMA gives a receiver it does not correct).
+  // On: of the positions a snapshot receiver has on its own — layer one's (SDM), sdm-ne-wls's
+  // and the WLS-FDE fix — the one the helpers' single differences and the city support best:
+  // the lowest cost of the single-difference match (dd_shadow_matching.h) at its lattice point
+  // (layer one's on equal costs). Neither the map nor shadow matching alone can tell which
+  // one: in the open park of five-receivers.yaml the SDM position of RX1 is 5.2 m off where
+  // its fix is 2.7 m, at RX3 on the park's edge the fix is 6.4 m off where SDM is 2.8 m, both
+  // predicted alike. Without a helper, and for a factor-graph receiver, layer one's position.
+  // Off: layer one's position (the paper's SDM).
+  bool own_choice = true;
+
+  // The guard of stage 5 (CorrectionCheck): a correction is applied only when the helpers'
+  // single differences and the city support it better than the receiver's own position: the
+  // match's cost at the own position exceeds the cost at the correction by more than
+  //   guard_min_cost_gain * bad_above_m / predicted error
+  // (the map's thresholds; 0 without a predicted error): the worse the map predicts the
+  // receiver, the less evidence a correction needs. A correction is a position found by the
+  // same likelihood that judges it; the margin is what keeps a receiver that is fine (RX3 of
+  // five-receivers.yaml, predicted bad, its SDM 2.8 m off) from being moved a few metres by a
+  // biased match (docs/collab.md, "The guard"). Off: every correction is applied (the paper).
+  bool guard_correction = true;
+  double guard_min_cost_gain = 5.0;
 
   // Layer one from a factor graph of the receiver's own (fusion::SdmFgoSolver, window mode:
   // causal, as the live server needs it) for the receivers in fgo_receivers (ids), or for every
@@ -186,7 +233,8 @@ struct CollabOptions {
   double fgo_prior_min_sigma_m = 1.0;
   double fgo_prior_truncation = 8.0;
 
-  // "" or the first invalid member, e.g. "CollabOptions::max_helpers = 0, must be >= 1".
+  // "" or the first invalid member with its value, e.g. "CollabOptions::max_helpers = 0,
+  // must be >= 1".
   std::string Validate() const;
 
   // Whether the receiver's layer one is the factor graph, and whether it has one at all.
@@ -210,27 +258,88 @@ enum class CollabStatus {
   kCorrected,  // corrected from at least one helper
   kNoHelper,   // to be corrected, but no helper gave a baseline: its own solution, said so
   kNoFix,      // no own solution and no correction
+  // CP-3DMA: a correction was computed, but the guard kept the receiver's own position
+  // (CorrectionCheck): the helpers' measurements do not tell it from the correction.
+  kCorrectionRejected,
 };
-std::string_view ToString(CollabStatus status);  // "own", "corrected", "no-helper", "no-fix"
+// "own", "corrected", "no-helper", "no-fix", "correction-rejected"
+std::string_view ToString(CollabStatus status);
+
+// Why a helper did not enter a correction (HelperContribution::refusal).
+enum class HelperRefusal {
+  kNone,                // it entered
+  kNoBaseline,          // kDdBaseline: the DD solver gave no baseline (detail: its status)
+  kFaultNotIsolated,    // kDdBaseline: the DD consistency check could not isolate a fault
+  kDisagrees,           // kDdBaseline: its candidate disagrees with the other helpers'
+  kInconsistentWithHelpers,  // kSdShadowMatching: its single differences disagree with
+                             // another helper's (the helpers' layer two dropped it)
+  kTooFewCommonSatellites,   // kSdShadowMatching: fewer than dd_match.min_satellites in
+                             // common with the corrected receiver
+  kNoMatch,  // kSdShadowMatching: the corrected receiver could not be matched (no candidate)
+};
+// "none", "no-baseline", "fault-not-isolated", "disagrees", "inconsistent-with-helpers",
+// "too-few-common-satellites", "no-match"
+std::string_view ToString(HelperRefusal refusal);
 
 // What one helper gave the corrected receiver.
 struct HelperContribution {
   std::string helper_id;
-  gnss::DdStatus dd_status = gnss::DdStatus::kTooFewDoubleDifferences;
-  int num_dds = 0;
-  std::vector<gnss::SatId> dd_excluded;  // by the DD consistency check
-  Eigen::Vector3d helper_pos_ecef = Eigen::Vector3d::Zero();     // r_SDM,h (or r_wls,h)
-  Eigen::Vector3d candidate_pos_ecef = Eigen::Vector3d::Zero();  // r_h + Δr_DD,h→b
-  double weight = 0.0;
-  bool used = false;  // entered the average
-  std::string note;   // why not, when not used ("no baseline: ...", "disagrees: ...")
+  gnss::DdStatus dd_status = gnss::DdStatus::kTooFewDoubleDifferences;  // kDdBaseline
+  int num_dds = 0;                                                      // kDdBaseline
+  // kDdBaseline: excluded by the DD consistency check; kSdShadowMatching: by the check of the
+  // helpers against each other.
+  std::vector<gnss::SatId> dd_excluded;
+  Eigen::Vector3d helper_pos_ecef = Eigen::Vector3d::Zero();     // where the helper stood
+  Eigen::Vector3d candidate_pos_ecef = Eigen::Vector3d::Zero();  // kDdBaseline: r_h + Δr_DD,h→b
+  int common_satellites = 0;  // kSdShadowMatching: with the corrected receiver
+  double weight = 0.0;        // kDdBaseline
+  bool used = false;          // entered the correction
+  HelperRefusal refusal = HelperRefusal::kNone;  // why not, when not used
+  std::string detail;  // the refusal's particulars ("12.3 m from RX2's candidate", "3 of 4")
+};
+
+// Which of its own positions is a receiver's own answer (stage 4).
+enum class OwnChoice {
+  kLayerOne,  // layer one's position: the SDM position (the WLS-FDE fix without a match), or
+              // sdm-fgo's on the factor graph
+  kSdmNeWls,  // the sdm-ne-wls solution
+  kWlsFde,    // the WLS-FDE fix
+};
+std::string_view ToString(OwnChoice choice);  // "layer-one", "sdm-ne-wls", "wls-fde"
+
+// The guard of a correction (stage 5): the match's costs (dd_shadow_matching.h) of the own
+// position and of the correction, and the gain the correction needed.
+struct CorrectionCheck {
+  // kSdShadowMatching: the costs the correction came from, at the lattice points of both
+  // positions (NaN: the own position is outside the search area, which applies the
+  // correction); kDdBaseline: the match's costs there with the same helpers.
+  double own_cost = std::numeric_limits<double>::quiet_NaN();
+  double correction_cost = std::numeric_limits<double>::quiet_NaN();
+  double min_gain = 0.0;  // CollabOptions::guard_min_cost_gain scaled by the predicted error
+  // A static receiver's costs are averages: the epochs they hold (decayed), which multiply the
+  // difference of the averages into the evidence; 1 for a snapshot.
+  double evidence_epochs = 1.0;
+  double correction_distance_m = 0.0;  // horizontal, from the own position
+  bool applied = false;
 };
 
 struct CollabSolution {
   CollabStatus status = CollabStatus::kNoFix;
-  DdMatchResult dd_match;  // CP-3DMA's corrected receivers, with dd_shadow_matching
   Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();  // valid unless kNoFix
   std::vector<HelperContribution> helpers;              // every helper tried, in order
+  // CP-3DMA: the path that ran, the match (kSdShadowMatching), the correction computed
+  // (applied or not: kCorrected or kCorrectionRejected) and the guard's figures.
+  Cp3dmaPath path = Cp3dmaPath::kSdShadowMatching;
+  DdMatchResult dd_match;
+  std::optional<Eigen::Vector3d> correction_pos_ecef;
+  CorrectionCheck check;
+};
+
+// Where a helper stands and which of its satellites enter (stage 4).
+struct HelperPosition {
+  Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();
+  std::set<gnss::SatId> satellites;
+  int exclusions = 0;  // satellites its FDE or repair left out: how far to trust it
 };
 
 // One receiver's outcome of the epoch.
@@ -241,32 +350,64 @@ struct ReceiverEpochResult {
   aiding::AidedEpoch aided;  // .initial: WLS-FDE; .sdm: shadow matching; .solution: sdm-ne-wls
   // The SDM position when matched, else the WLS-FDE fix; nullopt without either.
   std::optional<Eigen::Vector3d> sdm_pos_ecef;
-  // The error map at sdm_pos_ecef (bilinear); nullopt off the map or without a position.
+  // The error map at layer one's position (bilinear); nullopt off the map or without one.
   std::optional<aiding::ErrorLookup> predicted;
   // From `predicted`: kBad without a position, off the map, inside a building or no-fix there.
   aiding::ErrorClass predicted_class = aiding::ErrorClass::kBad;
   double predicted_error_m = 0.0;  // NaN unless predicted has a fix
+  // The receiver's own answer (stage 4): which position, that position (nullopt without layer
+  // one's position), and the match's cost of each candidate in OwnChoice order (NaN: not
+  // scored, e.g. without a helper; infinity: inside a building). CP-3DMA keeps it when it does
+  // not correct the receiver.
+  OwnChoice own_choice = OwnChoice::kLayerOne;
+  std::optional<Eigen::Vector3d> own_pos_ecef;
+  std::array<double, 3> own_cost = {std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN(),
+                                    std::numeric_limits<double>::quiet_NaN()};
   CollabSolution cp_dd2cc;
   CollabSolution cp_3dma;
-  // The fix it helps CP-3DMA from (CollabOptions::helper_max_height_error_m): computed for the
-  // receivers whose class lets them help; nullopt when none is on the ground. Its position and
-  // used satellites are the helper's in the single differences.
+  // kSdShadowMatching: the fix it helps from (CollabOptions::helper_max_height_error_m),
+  // computed for the receivers whose class lets them help; nullopt when none is on the ground.
+  // Its position and used satellites are the helper's in the single differences.
   std::optional<gnss::SppSolution> helper_fix;
   int helper_fix_exclusions = 0;  // satellites its FDE or the repair left out (or, from an
                                   // fgo fix, those beyond fgo_helper_max_residual_sigma)
+  // Where it helps from (stage 4), in the path's way: nullopt when it does not help.
+  std::optional<HelperPosition> helper;
 
   // The receiver's factor graph at this epoch (CollabOptions::SolvesFactorGraph): .fgo the
   // fgo window, .result sdm-fgo after its integrity check, .sdm the tracker; nullopt without.
   std::optional<fusion::SdmFgoEpoch> factor_graph;
   // What classified this epoch, gave its helper fix and CP-3DMA's centre.
   LayerOne layer_one = LayerOne::kSnapshot;
-  // Layer one's position: sdm_pos_ecef (snapshot) or sdm-fgo's (factor graph); CP-3DMA's
-  // own position and the centre of its search.
+  // Layer one's position: sdm_pos_ecef (snapshot) or sdm-fgo's (factor graph); the centre of
+  // CP-3DMA's search.
   std::optional<Eigen::Vector3d> layer_one_pos_ecef;
 
   // fgo's and sdm-fgo's solutions when they have a position, else nullptr.
   const gnss::SppSolution* fgo() const;
   const gnss::SppSolution* sdm_fgo() const;
+  // The satellites it kept in layer one: those of its final solution (sdm-ne-wls, or WLS-FDE
+  // without one); empty without a fix.
+  std::set<gnss::SatId> KeptSatellites() const;
+};
+
+// The map's class at `pos_ecef` (bilinear): the lookup, and its class and error; with
+// `fix_ecef`, the worse of that and the map's at the fix (a fix off the map or without a
+// predicted fix there gives kBad, error NaN). Stage 2's reading of the map.
+struct PredictedClass {
+  std::optional<aiding::ErrorLookup> lookup;  // at pos_ecef
+  aiding::ErrorClass error_class = aiding::ErrorClass::kBad;
+  double error_m = 0.0;  // NaN without a predicted fix
+};
+PredictedClass PredictClass(const aiding::ErrorMap& map,
+                            const Eigen::Vector3d& pos_ecef,
+                            const std::optional<Eigen::Vector3d>& fix_ecef);
+
+// One epoch of every receiver, as the stages after layer one see it.
+struct EpochView {
+  std::span<const ReceiverEpochInput> inputs;
+  std::span<const ReceiverEpochResult> results;  // same order
 };
 
 class CollaborativeSolver {
@@ -291,6 +432,30 @@ class CollaborativeSolver {
   std::vector<ReceiverEpochResult> SolveEpoch(std::span<const ReceiverEpochInput> receivers,
                                               const gnss::NavData& nav);
 
+  // The stages of SolveEpoch, in its order (the header's comment); SolveEpoch is
+  //   for each receiver: SolveLayerOne, Classify, ChooseOwn, FindHelper;
+  //   for each receiver: cp_3dma = SolveCp3dma, cp_dd2cc = SolveCpDd2cc.
+  // Stage 1 (keeps the receiver's last fix and feeds its factor graph).
+  ReceiverEpochResult SolveLayerOne(const ReceiverEpochInput& in, const gnss::NavData& nav);
+  // Stage 2: predicted, predicted_class and predicted_error_m from layer one's position.
+  void Classify(ReceiverEpochResult& r) const;
+  // Stage 3: helper (and, kSdShadowMatching, helper_fix) of a receiver whose class lets it
+  // help (keeps a static receiver's mean helper position).
+  void FindHelper(const ReceiverEpochInput& in,
+                  const gnss::NavData& nav,
+                  ReceiverEpochResult& r);
+  // Stage 4: own_choice and own_pos_ecef of receiver b (stages 1-3 done for every receiver);
+  // r is epoch.results[b].
+  void ChooseOwn(const EpochView& epoch, std::size_t b, const gnss::NavData& nav,
+                 ReceiverEpochResult& r);
+  // Stage 5: CP-3DMA of receiver `b` of the epoch, whose stages 1-4 are done for every
+  // receiver (keeps a static receiver's match costs).
+  CollabSolution SolveCp3dma(const EpochView& epoch, std::size_t b, const gnss::NavData& nav);
+  // Stage 6: CP-DD2CC of receiver `b` (stage 1 done for every receiver).
+  CollabSolution SolveCpDd2cc(const EpochView& epoch,
+                              std::size_t b,
+                              const gnss::NavData& nav) const;
+
   // Drops everything kept for the receiver `id` (its factor graph, its last fix, its static
   // memories): the live server calls it when an agent has left. A receiver seen again starts
   // anew. Not thread-safe: call it from the thread that calls SolveEpoch.
@@ -305,13 +470,19 @@ class CollaborativeSolver {
     std::unique_ptr<fusion::SdmFgoSolver> solver;
     gnss::GpsTime last_seen;  // the time tag of its last epoch
   };
+  // A correction of one receiver before the guard: the position, or nullopt.
+  struct Correction {
+    std::optional<Eigen::Vector3d> pos_ecef;
+    std::vector<std::size_t> helper_ids;  // indices into the epoch
+    std::vector<HelperContribution> helpers;
+    DdMatchResult dd_match;
+    // kSdShadowMatching: the lattice and the costs the estimate came from (for the guard).
+    std::vector<aiding::Candidate> lattice;
+    std::vector<double> cost;
+    std::vector<double> weight;  // a static receiver's: the epochs each average holds
+  };
 
   bool OnTheGround(const gnss::SppSolution& fix) const;
-  // The class and predicted error of r at `pos_ecef`, the worse of that and the map's at
-  // `fix_ecef` when given (class_at_worst_of_sdm_and_fix).
-  void Classify(const Eigen::Vector3d& pos_ecef,
-                const std::optional<Eigen::Vector3d>& fix_ecef,
-                ReceiverEpochResult& r) const;
   // The factor graph of a receiver, created on first sight; drops the ones not seen for
   // longer than the window before `now`.
   fusion::SdmFgoSolver& FactorGraphOf(const std::string& id, const gnss::GpsTime& now);
@@ -324,6 +495,31 @@ class CollaborativeSolver {
                                              const gnss::SppSolution& fix,
                                              const gnss::NavData& nav,
                                              int& exclusions) const;
+  // The helpers of receiver b, lowest predicted error first, at most max_helpers.
+  std::vector<std::size_t> HelpersOf(const EpochView& epoch, std::size_t b) const;
+  std::vector<DdMatchReceiver> MatchHelpers(const EpochView& epoch,
+                                            const std::vector<std::size_t>& helper_ids) const;
+  DdMatchReceiver MatchRover(const EpochView& epoch, std::size_t b) const;
+  // The match's cost of receiver b at the lattice point nearest pos_ecef (infinity inside a
+  // building, NaN when nothing could be scored).
+  double ArbiterCost(const EpochView& epoch,
+                     std::size_t b,
+                     std::span<const DdMatchReceiver> helpers,
+                     const Eigen::Vector3d& pos_ecef,
+                     const gnss::NavData& nav);
+  // Stage 5's two paths, and the guard.
+  Correction CorrectBySdShadowMatching(const EpochView& epoch,
+                                       std::size_t b,
+                                       const std::vector<std::size_t>& helpers,
+                                       const gnss::NavData& nav);
+  Correction CorrectByDdBaselines(const EpochView& epoch,
+                                  std::size_t b,
+                                  const std::vector<std::size_t>& helpers,
+                                  const gnss::NavData& nav) const;
+  CorrectionCheck CheckCorrection(const EpochView& epoch,
+                                  std::size_t b,
+                                  const Correction& c,
+                                  const gnss::NavData& nav);
 
   const raytrace::Scene& scene_;
   const aiding::ErrorMap& map_;
@@ -331,6 +527,7 @@ class CollaborativeSolver {
   aiding::AidedSolver aided_;
   aiding::CandidateGrid dd_grid_;  // dd_shadow_matching's lattice (its own radius and cache)
   aiding::CandidateGrid fgo_dd_grid_;  // the same lattice within fgo_dd_match_radius_m
+  aiding::CandidateGrid point_grid_;   // single lattice points (ChooseOwn)
   gnss::SppSolver ls_;
   gnss::SppSolver helper_wls_;  // the repair of a helper's fix (aided.spp as plain WLS)
   gnss::DoubleDifferenceSolver dd_;

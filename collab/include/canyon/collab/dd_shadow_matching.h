@@ -104,6 +104,11 @@ struct DdMatchResult {
   int num_best = 0;        // within `tie` of the best
   int num_helpers = 0;     // helpers with enough common satellites
   int num_satellites = 0;  // rover satellites scored (common with at least one helper)
+  // Per helper given (the order of `helpers`): the rover's satellites it has after the check
+  // between helpers (0 for a dropped one), and whether it entered the reference (not dropped,
+  // at least min_satellites of them).
+  std::vector<int> helper_common;
+  std::vector<bool> helper_used;
   // What the check between helpers dropped: satellites (helper index, satellite), and whole
   // helpers (index into `helpers`).
   std::vector<std::pair<std::size_t, gnss::SatId>> helper_excluded;
@@ -170,10 +175,12 @@ class StaticCostMemory {
 
   // Adds an SDM position (mesh ENU) to the centre's mean and returns the mean.
   Eigen::Vector2d Centre(const Eigen::Vector2d& sdm_en);
-  // Adds the epoch's cost of each candidate at time t and returns their averages (same order).
+  // Adds the epoch's cost of each candidate at time t and returns their averages (same order);
+  // with `weights`, each point's weight W too (the epochs its average holds, decayed).
   std::vector<double> Update(std::span<const aiding::Candidate> candidates,
                              std::span<const double> cost,
-                             const gnss::GpsTime& t);
+                             const gnss::GpsTime& t,
+                             std::vector<double>* weights = nullptr);
   int epochs() const { return epochs_; }
   std::size_t points() const { return points_.size(); }
 

@@ -18,7 +18,8 @@ namespace canyon::collab {
 //               their position (sdm_pos_ecef; cp_*.pos_ecef unless kNoFix) with the wls-fde
 //               solution's status, covariance and satellites and the epoch's time tag (status
 //               kConverged when wls-fde had no position); cp-*: collab_status and the helpers
-//               whose baselines were used.
+//               whose baselines were used (none for a correction the guard rejected, whose
+//               position is the receiver's own answer).
 methods::MethodFix FixOf(const ReceiverEpochResult& result, methods::Method method);
 
 // Every method's fix, in the table's order, with the predicted class and error.

@@ -76,8 +76,8 @@ inline constexpr MethodInfo kMethodTable[] = {
      true},
     {Method::kCp3dma,
      "cp-3dma",
-     "bad receivers corrected from the good ones' SDM positions plus the DD baselines (the "
-     "paper's method)",
+     "bad receivers corrected from the good ones (by the CP-3DMA path the run names), the "
+     "others at their own answer",
      false,
      true},
 };
@@ -111,8 +111,10 @@ struct MethodFix {
   // otherwise the status says why there is none.
   gnss::SppSolution solution;
   bool has_position = false;
-  // Collaborative methods: "own", "corrected", "no-helper" or "no-fix" (collab::CollabStatus)
-  // and the receivers whose baselines entered the fix; "" and none for the others.
+  // Collaborative methods: "own", "corrected", "no-helper", "no-fix" or, cp-3dma,
+  // "correction-rejected" (collab::CollabStatus; at most 24 characters, the message's bound)
+  // and the receivers whose baselines entered the fix (none when the correction was rejected);
+  // "" and none for the others.
   std::string collab_status;
   std::vector<std::string> helpers;
 };

@@ -53,10 +53,15 @@ struct ReceiverOutcome {
   // per helper the epochs it entered the average.
   std::size_t corrected_epochs = 0;
   std::size_t no_helper_epochs = 0;
-  std::map<std::string, std::size_t> helper_epochs;
-  // Why helpers did not enter the average in those epochs (HelperContribution::note without
-  // its numbers: "no baseline: too-few-double-differences", "disagrees"), and the epochs
-  // without a candidate helper at all, counted.
+  // Epochs whose correction the guard rejected (collab::CollabStatus::kCorrectionRejected).
+  std::size_t rejected_epochs = 0;
+  collab::Cp3dmaPath cp_3dma_path = collab::Cp3dmaPath::kSdShadowMatching;  // the path that ran
+  std::map<std::string, std::size_t> helper_epochs;  // of the corrections applied
+  // CP-3DMA's own answer (collab::OwnChoice order: layer one, sdm-ne-wls, wls-fde), counted.
+  std::array<std::size_t, 3> own_choice_epochs{};
+  // Why helpers did not enter a correction (collab::HelperRefusal: "no-baseline",
+  // "disagrees", "too-few-common-satellites", ...), and the epochs without a candidate helper
+  // at all, counted.
   std::map<std::string, std::size_t> helper_refusals;
 };
 

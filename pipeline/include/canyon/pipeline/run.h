@@ -43,6 +43,7 @@ struct RunOptions {
   // (collab::CollabOptions::static_receivers: CP-3DMA's costs averaged over time).
   bool static_mode = false;
   double static_memory_s = 120.0;  // its time constant (CollabOptions::static_memory_s)
+  Cp3dmaChoice cp3dma;             // CP-3DMA's path and guard (setup.h)
 };
 
 enum class Stage {

@@ -19,9 +19,11 @@ namespace canyon::pipeline {
 std::string Fixed(double v, int decimals, const char* none = "-");
 
 // results.csv: the header
-//   receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class
+//   receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class,path
 // then one row per receiver (scenario order) and method (run order); errors and availability
-// with 3 decimals, empty errors without an epoch; class the predicted one.
+// with 3 decimals, empty errors without an epoch; class the predicted one; path the CP-3DMA
+// path that ran on the cp-3dma rows (collab::Cp3dmaPath: sd-shadow-matching, dd-baseline),
+// empty on the others.
 void WriteResultsCsv(std::ostream& out, const std::vector<ReceiverSummary>& summaries);
 std::string_view ResultsCsvHeader();
 
@@ -44,6 +46,7 @@ struct RunDescription {
   std::string receivers;  // "5 simulated (their files in sim/)"
   std::string map;        // how the error map was made
   std::string layer_one;  // which receivers use which layer one
+  std::string cp_3dma;    // CP-3DMA's path and checks (setup.h, Cp3dmaText)
   std::vector<std::string> notes;
   bool has_sim_folder = false;
 };

@@ -1,8 +1,9 @@
 // What the offline run (`canyon run`) and the live server (`canyon server`) share to solve
 // alike (docs/live.md), besides collab::CollabOptions::ForSystems: the scene the 3D-aided
 // methods trace in (the city's, or an empty one under an open sky), which receivers' layer one
-// is the factor graph (`--layer-one`), and how a stage that stopped says why. The error map
-// they share is run_map.h's.
+// is the factor graph (`--layer-one`), CP-3DMA's path and guard (`--cp-3dma-path`,
+// `--cp-3dma-guard`), and how a stage that stopped says why. The error map they share is
+// run_map.h's.
 #pragma once
 
 #include <memory>
@@ -70,5 +71,19 @@ void ApplyLayerOne(LayerOneChoice choice,
 
 // "fgo for CAR, CAR2; snapshot for RX1" (ids in the given order), for reports and logs.
 std::string LayerOneText(const collab::CollabOptions& options, const std::vector<std::string>& ids);
+
+// `--cp-3dma-path` and `--cp-3dma-guard`: CP-3DMA's path (collab::CollabOptions::cp3dma_path)
+// and whether a receiver's own answer is chosen and its corrections guarded (own_choice and
+// guard_correction together; off: the paper's, layer one's position and every correction
+// applied).
+struct Cp3dmaChoice {
+  collab::Cp3dmaPath path = collab::Cp3dmaPath::kSdShadowMatching;
+  bool guard = true;
+};
+// Sets options.cp3dma_path, own_choice and guard_correction for `choice`.
+void ApplyCp3dma(const Cp3dmaChoice& choice, collab::CollabOptions& options);
+// "sd-shadow-matching (shadow matching on the single differences against the helpers), own
+// answer chosen, corrections guarded", for reports and logs.
+std::string Cp3dmaText(const collab::CollabOptions& options);
 
 }  // namespace canyon::pipeline
