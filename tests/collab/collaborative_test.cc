@@ -19,6 +19,7 @@
 
 #include "canyon/aiding/errormap.h"
 #include "canyon/collab/collaborative.h"
+#include "canyon/gnss/constants.h"
 #include "canyon/gnss/frames.h"
 #include "canyon/gnss/measurement.h"
 #include "canyon/scenarios/runner.h"
@@ -448,8 +449,10 @@ TEST(Collaborative, ABiasedHelperMovesNoStaticReceiverByMoreThanTwoMetres) {
 }
 
 // The bad receiver with only a medium and another bad one beside it: no helper, so it keeps
-// its own answer and says so.
-TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
+// its own answer and says so. Then with a good helper that shares only three of its
+// satellites (fewer than dd_match.min_satellites): the helper is tried, not used, and says
+// why.
+TEST(Collaborative, ABadReceiverWithoutAUsableHelperKeepsItsOwnSolution) {
   const FiveReceivers& f = Shared();
   CollaborativeSolver solver(*f.p.scene, f.map, Options(f));
   CollaborativeSolver five(*f.p.scene, f.map, Options(f));  // the same epochs, all receivers
@@ -492,6 +495,156 @@ TEST(Collaborative, ABadReceiverWithoutAGoodHelperKeepsItsOwnSolution) {
               alone.Mean(), alone.v.size(), helped.Mean(), helped.v.size());
   ASSERT_GT(helped.v.size(), 10u);
   EXPECT_GT(alone.Mean(), 1.5 * helped.Mean());
+
+  // RX1 (good) and RX5, RX1 without all but three of the satellites RX5 measured.
+  CollaborativeSolver few(*f.p.scene, f.map, Options(f));
+  int tried = 0;
+  for (std::size_t k = 0; k < 30; ++k) {
+    std::vector<ReceiverEpochInput> all = Inputs(f, k);
+    std::set<gnss::SatId> at_rx5;
+    for (const gnss::CodeMeasurement& m : all[4].measurements) at_rx5.insert(m.sat);
+    int common = 0;
+    std::erase_if(all[0].measurements, [&](const gnss::CodeMeasurement& m) {
+      return at_rx5.count(m.sat) && ++common > 3;
+    });
+    const std::vector<ReceiverEpochInput> two = {all[0], all[4]};
+    const std::vector<ReceiverEpochResult> out = few.SolveEpoch(two, f.p.nav);
+    const ReceiverEpochResult& rx5 = out[1];
+    if (rx5.predicted_class != aiding::ErrorClass::kBad || rx5.cp_3dma.helpers.empty()) continue;
+    ++tried;
+    ASSERT_EQ(rx5.cp_3dma.helpers.size(), 1u);
+    const HelperContribution& h = rx5.cp_3dma.helpers[0];
+    EXPECT_EQ(h.helper_id, "RX1");
+    EXPECT_FALSE(h.used);
+    EXPECT_LE(h.common_satellites, 3);
+    EXPECT_EQ(h.refusal, HelperRefusal::kTooFewCommonSatellites);
+    EXPECT_EQ(h.detail, std::to_string(h.common_satellites) + " common satellites, 4 needed");
+    EXPECT_EQ(rx5.cp_3dma.status, CollabStatus::kNoHelper);
+    EXPECT_EQ(rx5.cp_3dma.pos_ecef, *rx5.own_pos_ecef);
+  }
+  EXPECT_GT(tried, 10);
+}
+
+// The paper's CP-3DMA (Cp3dmaPath::kDdBaseline, without the own answer and the guard): every
+// correction of a bad receiver is the weighted mean of r_SDM,h + dr_DD,h->b over its good
+// helpers, each at its SDM position, the DD over the satellites both kept in layer one (the
+// baseline recomputed here with the DD solver on its own, consistency check and all), weights
+// 1 / max(e_h, 0.5 m)^2. The medium receivers are corrected too here, so that the check, layer
+// two, has DDs enough to act on (RX5 keeps 4-6 satellites): it excludes satellites in some of
+// the baselines, as the DD solver on its own does.
+TEST(Collaborative, TheDdBaselinePathIsThePapers) {
+  const FiveReceivers& f = Shared();
+  CollabOptions o = Options(f);
+  o.cp3dma_path = Cp3dmaPath::kDdBaseline;
+  o.own_choice = false;
+  o.guard_correction = false;
+  const gnss::DoubleDifferenceSolver dd(o.dd);
+  const auto kept = [](const std::vector<gnss::CodeMeasurement>& m,
+                       const std::set<gnss::SatId>& sats) {
+    std::vector<gnss::CodeMeasurement> out;
+    for (const gnss::CodeMeasurement& x : m) {
+      if (sats.count(x.sat)) out.push_back(x);
+    }
+    return out;
+  };
+  // Checks every corrected receiver of the epoch against the formula.
+  int corrected = 0, baselines = 0, with_exclusions = 0;
+  const auto check = [&](const std::vector<ReceiverEpochInput>& in,
+                         const std::vector<ReceiverEpochResult>& out) {
+    for (std::size_t b = 0; b < out.size(); ++b) {
+      const ReceiverEpochResult& r = out[b];
+      EXPECT_EQ(r.cp_3dma.path, Cp3dmaPath::kDdBaseline);
+      EXPECT_FALSE(r.helper_fix.has_value());  // the snapshot's helper fix is the other path's
+      if (r.cp_3dma.status != CollabStatus::kCorrected) continue;
+      ++corrected;
+      EXPECT_EQ(r.cp_3dma.pos_ecef, *r.cp_3dma.correction_pos_ecef);
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      double weights = 0.0;
+      for (const HelperContribution& h : r.cp_3dma.helpers) {
+        const auto it = std::find_if(out.begin(), out.end(),
+                                     [&](const auto& x) { return x.id == h.helper_id; });
+        ASSERT_NE(it, out.end());
+        EXPECT_EQ(it->predicted_class, aiding::ErrorClass::kGood);
+        EXPECT_EQ(h.helper_pos_ecef, *it->sdm_pos_ecef) << h.helper_id;  // r_SDM,h
+        const std::size_t hi = static_cast<std::size_t>(it - out.begin());
+        const std::set<gnss::SatId> rover_kept = r.KeptSatellites();
+        const std::set<gnss::SatId> helper_kept = it->KeptSatellites();
+        const gnss::DdSolution s =
+            dd.Solve({in[b].rx_time, kept(in[b].measurements, rover_kept), *r.sdm_pos_ecef},
+                     {in[hi].rx_time, kept(in[hi].measurements, helper_kept), *it->sdm_pos_ecef},
+                     f.p.nav);
+        EXPECT_EQ(s.status, h.dd_status);
+        EXPECT_EQ(static_cast<int>(s.dds.size()), h.num_dds);
+        std::vector<gnss::SatId> excluded;
+        for (const gnss::DdExclusion& x : s.excluded) excluded.push_back(x.sat);
+        EXPECT_EQ(excluded, h.dd_excluded);
+        for (const gnss::DoubleDifference& x : s.dds) {
+          EXPECT_TRUE(rover_kept.count(x.sat) && helper_kept.count(x.sat)) << x.sat.ToString();
+        }
+        ++baselines;
+        with_exclusions += !excluded.empty();
+        if (!h.used) continue;
+        EXPECT_NEAR((s.rover_pos_ecef - h.candidate_pos_ecef).norm(), 0.0, 1e-6);
+        const double e_m = std::max(it->predicted_error_m, o.min_helper_error_m);
+        EXPECT_NEAR(h.weight, 1.0 / (e_m * e_m), 1e-12);
+        sum += h.weight * s.rover_pos_ecef;
+        weights += h.weight;
+      }
+      ASSERT_GT(weights, 0.0);
+      // The used ones (those that gave a baseline and agree with the others) averaged.
+      EXPECT_NEAR((r.cp_3dma.pos_ecef - sum / weights).norm(), 0.0, 1e-6);
+    }
+  };
+  o.medium_helped = true;
+  CollaborativeSolver solver(*f.p.scene, f.map, o);
+  for (std::size_t k = 0; k < 20; ++k) {
+    const std::vector<ReceiverEpochInput> in = Inputs(f, k);
+    check(in, solver.SolveEpoch(in, f.p.nav));
+  }
+  std::printf("dd-baseline: %d corrections as the paper's formula, %d baselines, %d with "
+              "satellites excluded by the DD consistency check\n",
+              corrected, baselines, with_exclusions);
+  EXPECT_GT(corrected, 30);  // RX5 in most epochs, RX3 and RX4 in some
+  EXPECT_GT(with_exclusions, 0);
+  EXPECT_LT(with_exclusions, baselines);
+}
+
+// Stage 2 on a map written by hand: the class of the map at layer one's position, the worse of
+// that and the map's at the fix, and a fix off the map makes the receiver bad.
+TEST(Collaborative, PredictClassReadsTheMapAtBothPlaces) {
+  aiding::ErrorMap map;
+  map.origin = gnss::Geodetic{22.2983 * gnss::kDegToRad, 114.1796 * gnss::kDegToRad, 0.0};
+  map.grid = aiding::ErrorMapGrid{0.0, 0.0, 40.0, 10.0, 10.0};  // points at 5, 15, 25, 35 east
+  map.row_begin = 0;
+  map.row_end = 1;
+  for (const double e_m : {2.0, 4.0, 10.0, 30.0}) {
+    aiding::ErrorMapPoint p;
+    p.state = aiding::PointState::kFix;
+    p.error_m = e_m;
+    p.error_class = map.thresholds.Classify(e_m);
+    map.points.push_back(p);
+  }
+  const gnss::LocalEnuFrame frame(map.origin);
+  const auto at = [&](double east_m) { return frame.EcefFromEnu(Eigen::Vector3d(east_m, 5, 0)); };
+  PredictedClass p = PredictClass(map, at(5.0), std::nullopt);
+  ASSERT_TRUE(p.lookup.has_value());
+  EXPECT_NEAR(p.error_m, 2.0, 1e-6);
+  EXPECT_EQ(p.error_class, aiding::ErrorClass::kGood);
+  p = PredictClass(map, at(10.0), std::nullopt);  // bilinear between 2 and 4 m
+  EXPECT_NEAR(p.error_m, 3.0, 1e-6);
+  p = PredictClass(map, at(5.0), at(25.0));  // the fix where the map says 10 m: medium
+  EXPECT_NEAR(p.error_m, 10.0, 1e-6);
+  EXPECT_EQ(p.error_class, aiding::ErrorClass::kMedium);
+  p = PredictClass(map, at(35.0), at(5.0));  // the worse is the position's own 30 m
+  EXPECT_NEAR(p.error_m, 30.0, 1e-6);
+  EXPECT_EQ(p.error_class, aiding::ErrorClass::kBad);
+  p = PredictClass(map, at(5.0), at(200.0));  // a fix off the map: bad, no error
+  EXPECT_TRUE(std::isnan(p.error_m));
+  EXPECT_EQ(p.error_class, aiding::ErrorClass::kBad);
+  p = PredictClass(map, at(-100.0), std::nullopt);  // off the map itself
+  EXPECT_FALSE(p.lookup.has_value());
+  EXPECT_TRUE(std::isnan(p.error_m));
+  EXPECT_EQ(p.error_class, aiding::ErrorClass::kBad);
 }
 
 // The snapshot layer one of a receiver does not depend on whether any receiver has a factor

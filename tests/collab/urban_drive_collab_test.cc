@@ -303,7 +303,12 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
 
   // CP-3DMA from the factor-graph layer one: far better than from the snapshot, and no worse
   // than sdm-fgo, its own input for a car it does not correct (margins of 0.25 m on the
-  // median, 1 m on the p95, over every epoch of the four cars).
+  // median, 1 m on the p95, over every epoch of the four cars). The snapshot's CP-3DMA gives a
+  // car it does not correct its own answer (the best supported of SDM, sdm-ne-wls and
+  // WLS-FDE) and guards its corrections: its p95 went from 51.2 to 40.0 m with them (its mean
+  // 13.8 m, below its WLS-FDE's 14.3 and SDM's 13.9 m), the graph's stayed at 23.1 m, so the
+  // p95 is asserted below 0.6 of the snapshot's (0.58 measured), the median and the mean
+  // below half (0.32, 0.42).
   const std::vector<double> cp_snapshot = AllCars(snapshot, "cp-3dma");
   const std::vector<double> cp_fgo = AllCars(fgo, "cp-3dma");
   const std::vector<double> sdm_fgo = AllCars(fgo, "sdm-fgo");
@@ -326,13 +331,15 @@ TEST(UrbanDriveCollab, FactorGraphLayerOneClassifiesAsWellAndCorrectsNoWorseThan
               mean(AllCars(snapshot, "wls-fde")), mean(AllCars(snapshot, "sdm")),
               mean(cp_snapshot), mean(cp_fgo), mean(sdm_fgo));
   EXPECT_LT(gnss::Median(cp_fgo), 0.5 * gnss::Median(cp_snapshot));
-  EXPECT_LT(P95(cp_fgo), 0.5 * P95(cp_snapshot));
+  EXPECT_LT(mean(cp_fgo), 0.5 * mean(cp_snapshot));
+  EXPECT_LT(P95(cp_fgo), 0.6 * P95(cp_snapshot));
   EXPECT_LE(gnss::Median(cp_fgo), gnss::Median(sdm_fgo) + 0.25);
   EXPECT_LE(P95(cp_fgo), P95(sdm_fgo) + 1.0);
   // Where it corrected: the p95 below sdm-fgo's there (the helpers catch sdm-fgo's wrong
   // streets), the median within 1 m of it (the single differences are noisier than a good
-  // sdm-fgo fix).
-  ASSERT_GE(all_cp.size(), 10u);
+  // sdm-fgo fix). The guard applies 10 of the corrections here (25 without it): those the
+  // helpers support clearly against sdm-fgo's position.
+  ASSERT_GE(all_cp.size(), 8u);
   EXPECT_LE(P95(all_cp), P95(all_sf));
   EXPECT_LE(gnss::Median(all_cp), gnss::Median(all_sf) + 1.0);
 }

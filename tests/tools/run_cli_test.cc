@@ -89,15 +89,18 @@ std::vector<testing::CommandResult> RunCli::runs_;
 void CheckResultsCsv(const fs::path& root) {
   const std::vector<std::string> lines = Lines(ReadWholeFile(root / "a" / "results.csv"));
   ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines[0], "receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class");
+  EXPECT_EQ(lines[0],
+            "receiver,method,epochs,availability,mean_m,std_m,median_m,p95_m,class,path");
   ASSERT_EQ(lines.size(), 1 + kReceivers.size() * kMethods.size());
   std::set<std::pair<std::string, std::string>> seen;
   std::map<std::string, std::string> class_of;
   const std::regex three_decimals(R"(\d+\.\d{3})");
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
-    ASSERT_EQ(f.size(), 9u) << lines[i];
+    ASSERT_EQ(f.size(), 10u) << lines[i];
     seen.insert({f[0], f[1]});
+    // The CP-3DMA path that ran, on its rows only: the default.
+    EXPECT_EQ(f[9], f[1] == "cp-3dma" ? "sd-shadow-matching" : "") << lines[i];
     double epochs = 0, availability = 0, mean = 0, std_m = 0, median = 0, p95 = 0;
     ASSERT_TRUE(IsNumber(f[2], &epochs)) << lines[i];
     ASSERT_TRUE(IsNumber(f[3], &availability)) << lines[i];
@@ -184,6 +187,11 @@ void CheckReportFiguresAndStdout(const fs::path& root, const std::string& out) {
   const std::size_t table3 = report.find("Table 3");
   EXPECT_LT(report.find("| **RX5** | **bad** |", table3), report.find("| RX1 |", table3));
   EXPECT_NE(report.find("- RX5 (bad): corrected in "), std::string::npos) << report;
+  EXPECT_NE(report.find("- CP-3DMA: sd-shadow-matching (shadow matching on the single "
+                        "differences against the helpers), own answer chosen, corrections "
+                        "guarded\n"),
+            std::string::npos)
+      << report;
   for (const std::string& rx : kReceivers) {
     for (const std::string& f : {"errors-" + rx + ".png", "scatter-" + rx + ".png"}) {
       EXPECT_TRUE(fs::exists(dir / f)) << f;
@@ -230,8 +238,10 @@ TEST_F(RunCli, ResultsCsvPosFilesReportAndFigures) {
   }
 }
 
-// --static changes CP-3DMA's corrections and nothing else: every other row of results.csv is
-// the run's without it (the same map, taken from that run's folder).
+// --static changes CP-3DMA and nothing else: every other row of results.csv is the run's
+// without it (the same map, taken from that run's folder). The good receivers' cp-3dma rows may
+// change too: their own answer is judged against the helpers, which stand at the mean of their
+// fixes when static.
 TEST_F(RunCli, StaticChangesOnlyTheCorrections) {
   const fs::path dir = root_ / "static";
   const auto r = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
@@ -244,7 +254,7 @@ TEST_F(RunCli, StaticChangesOnlyTheCorrections) {
   int changed = 0;
   for (std::size_t i = 0; i < base.size(); ++i) {
     const std::vector<std::string> f = testing::SplitFields(base[i], ',');
-    const bool corrected = f.size() > 1 && f[1] == "cp-3dma" && f[8] != "good";
+    const bool corrected = f.size() > 1 && f[1] == "cp-3dma";
     if (!corrected) {
       EXPECT_EQ(base[i], still[i]);
     } else {
@@ -252,6 +262,35 @@ TEST_F(RunCli, StaticChangesOnlyTheCorrections) {
     }
   }
   EXPECT_GE(changed, 1);  // RX5's at least
+}
+
+// --cp-3dma-path dd-baseline --cp-3dma-guard off: the paper's CP-3DMA; results.csv and
+// report.md name it, and only the cp-3dma rows differ from the default run's (the same map).
+TEST_F(RunCli, TheDdBaselinePathIsNamedAndChangesOnlyCp3dma) {
+  const fs::path dir = root_ / "dd-baseline";
+  const auto r = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                   Quoted(dir.string()) + " --duration-s 20 --threads 2 " +
+                                   "--cp-3dma-path dd-baseline --cp-3dma-guard off --errormap " +
+                                   Quoted((root_ / "a").string())));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::vector<std::string> base = Lines(ReadWholeFile(root_ / "a" / "results.csv"));
+  const std::vector<std::string> paper = Lines(ReadWholeFile(dir / "results.csv"));
+  ASSERT_EQ(base.size(), paper.size());
+  for (std::size_t i = 1; i < base.size(); ++i) {
+    const std::vector<std::string> f = testing::SplitFields(paper[i], ',');
+    ASSERT_EQ(f.size(), 10u) << paper[i];
+    if (f[1] != "cp-3dma") {
+      EXPECT_EQ(paper[i], base[i]);
+      continue;
+    }
+    EXPECT_EQ(f[9], "dd-baseline") << paper[i];
+  }
+  const std::string report = ReadWholeFile(dir / "report.md");
+  EXPECT_NE(report.find("- CP-3DMA: dd-baseline (the paper's: each good helper's SDM position "
+                        "plus its DD baseline), own answer layer one's, every correction "
+                        "applied\n"),
+            std::string::npos)
+      << report;
 }
 
 // --layer-one fgo: every receiver on its factor graph; fgo and sdm-fgo are then reported
@@ -269,9 +308,10 @@ TEST_F(RunCli, LayerOneFgoReportsTheFactorGraphAndKeepsTheSnapshotMethods) {
     const std::vector<std::string> lines = Lines(ReadWholeFile(file));
     for (std::size_t i = 1; i < lines.size(); ++i) {
       const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
-      ASSERT_EQ(f.size(), 9u) << lines[i];
-      // Without the class column: the classes are layer one's.
-      (*rows)[f[0] + " " + f[1]] = lines[i].substr(0, lines[i].rfind(','));
+      ASSERT_EQ(f.size(), 10u) << lines[i];
+      // Without the class and path columns: the classes are layer one's.
+      const std::string row = lines[i].substr(0, lines[i].rfind(','));
+      (*rows)[f[0] + " " + f[1]] = row.substr(0, row.rfind(','));
     }
   }
   EXPECT_EQ(fgo.size(), kReceivers.size() * 8);
@@ -405,9 +445,10 @@ TEST(RunCliMixed, RecordedAndSimulatedReceiversUnderAnOpenSky) {
   std::map<std::string, double> mean_m;
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> f = testing::SplitFields(lines[i], ',');
-    ASSERT_EQ(f.size(), 9u) << lines[i];
+    ASSERT_EQ(f.size(), 10u) << lines[i];
     EXPECT_EQ(f[2], "11") << lines[i];
     EXPECT_EQ(f[8], "good") << lines[i];
+    EXPECT_EQ(f[9], f[1] == "cp-3dma" ? "sd-shadow-matching" : "") << lines[i];
     mean_m[f[0] + " " + f[1]] = std::stod(f[4]);
   }
   for (const char* rx : {"REC", "SIM"}) {
@@ -471,6 +512,17 @@ TEST(RunCliErrors, MissingInputsExit66AndBadOptions64) {
   EXPECT_EQ(layer_one.exit_code, 64) << layer_one.err;
   EXPECT_EQ(layer_one.err,
             "canyon run: --layer-one: expected auto, snapshot or fgo, got 'kalman'\n");
+  const auto path = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                      Quoted(dir.string()) + " --cp-3dma-path paper"));
+  EXPECT_EQ(path.exit_code, 64) << path.err;
+  EXPECT_EQ(path.err,
+            "canyon run: --cp-3dma-path: expected sd-shadow-matching or dd-baseline, got "
+            "'paper'\n");
+  const auto guard = RunCommand(Canyon("run " + Quoted(FiveReceivers()) + " --out " +
+                                       Quoted(dir.string()) + " --cp-3dma-guard yes"));
+  EXPECT_EQ(guard.exit_code, 64) << guard.err;
+  EXPECT_EQ(guard.err, "canyon run: --cp-3dma-guard: expected on or off, got 'yes'\n");
+  EXPECT_FALSE(fs::exists(dir / "results.csv"));  // nothing run
   const auto no_out = RunCommand(Canyon("run " + Quoted(FiveReceivers())));
   EXPECT_EQ(no_out.exit_code, 64) << no_out.err;
   // Forwarded to canyon-city, whose help names every option.
@@ -487,7 +539,9 @@ TEST(RunCliErrors, MissingInputsExit66AndBadOptions64) {
                              "--errormap",
                              "--static",
                              "--static-memory-s",
-                             "--layer-one"}) {
+                             "--layer-one",
+                             "--cp-3dma-path",
+                             "--cp-3dma-guard"}) {
     EXPECT_NE(help.out.find(option), std::string::npos) << option << "\n" << help.out;
   }
   EXPECT_NE(RunCommand(Canyon("--help")).out.find("run "), std::string::npos);
