@@ -668,25 +668,25 @@ double CollaborativeSolver::ArbiterCost(const EpochView& epoch,
 }
 
 // Stage 4.
-void CollaborativeSolver::ChooseOwn(const EpochView& epoch,
-                                    std::size_t b,
-                                    const gnss::NavData& nav,
-                                    ReceiverEpochResult& r) {
-  r.own_choice = OwnChoice::kLayerOne;
-  r.own_pos_ecef = r.layer_one_pos_ecef;
-  r.own_cost.fill(kNaN);
+CollaborativeSolver::OwnAnswer CollaborativeSolver::ChooseOwn(const EpochView& epoch,
+                                                              std::size_t b,
+                                                              const gnss::NavData& nav) {
+  const ReceiverEpochResult& r = epoch.results[b];
+  OwnAnswer a;
+  a.pos_ecef = r.layer_one_pos_ecef;
+  a.cost.fill(kNaN);
   if (!options_.own_choice || !r.layer_one_pos_ecef || r.layer_one != LayerOne::kSnapshot) {
-    return;
+    return a;
   }
   const bool has_sdm_ne_wls = gnss::HasPosition(r.aided.solution.status);
   const std::vector<DdMatchReceiver> helpers = MatchHelpers(epoch, HelpersOf(epoch, b));
   if (helpers.empty()) {
     // Nothing to tell them apart: layer one's final solution when its integrity check passed.
     if (has_sdm_ne_wls && r.aided.integrity == gnss::Integrity::kPassed) {
-      r.own_choice = OwnChoice::kSdmNeWls;
-      r.own_pos_ecef = r.aided.solution.rx_pos_ecef;
+      a.choice = OwnChoice::kSdmNeWls;
+      a.pos_ecef = r.aided.solution.rx_pos_ecef;
     }
-    return;
+    return a;
   }
   std::array<std::optional<Eigen::Vector3d>, 3> own;
   own[static_cast<std::size_t>(OwnChoice::kLayerOne)] = r.layer_one_pos_ecef;
@@ -702,13 +702,14 @@ void CollaborativeSolver::ChooseOwn(const EpochView& epoch,
   for (const OwnChoice c : {OwnChoice::kSdmNeWls, OwnChoice::kLayerOne, OwnChoice::kWlsFde}) {
     const std::size_t k = static_cast<std::size_t>(c);
     if (!own[k]) continue;
-    r.own_cost[k] = ArbiterCost(epoch, b, helpers, *own[k], nav);
-    if (r.own_cost[k] < best) {
-      best = r.own_cost[k];
-      r.own_choice = c;
-      r.own_pos_ecef = own[k];
+    a.cost[k] = ArbiterCost(epoch, b, helpers, *own[k], nav);
+    if (a.cost[k] < best) {
+      best = a.cost[k];
+      a.choice = c;
+      a.pos_ecef = own[k];
     }
   }
+  return a;
 }
 
 CollaborativeSolver::Correction CollaborativeSolver::CorrectBySdShadowMatching(
@@ -961,7 +962,13 @@ std::vector<ReceiverEpochResult> CollaborativeSolver::SolveEpoch(
   }
   for (std::size_t i = 0; i < n; ++i) FindHelper(receivers[i], nav, out[i]);
   const EpochView epoch{receivers, out};
-  for (std::size_t i = 0; i < n; ++i) ChooseOwn(epoch, i, nav, out[i]);
+  std::vector<OwnAnswer> own(n);
+  for (std::size_t i = 0; i < n; ++i) own[i] = ChooseOwn(epoch, i, nav);
+  for (std::size_t i = 0; i < n; ++i) {
+    out[i].own_choice = own[i].choice;
+    out[i].own_pos_ecef = own[i].pos_ecef;
+    out[i].own_cost = own[i].cost;
+  }
   std::vector<CollabSolution> cp_3dma(n), cp_dd2cc(n);
   for (std::size_t b = 0; b < n; ++b) {
     cp_3dma[b] = SolveCp3dma(epoch, b, nav);

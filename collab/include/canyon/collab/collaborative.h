@@ -8,10 +8,11 @@
 //     excluded and WLS-FDE on the rest (sdm-ne-wls); or the receiver's factor graph.
 //  2. Classes (Classify): good / medium / bad from the predicted error map (aiding/errormap.h)
 //     at layer one's position, the worse of that and the map's at the WLS-FDE fix by default.
-//  3. The receiver's own answer (ChooseOwn): of the positions it has on its own, the one its
-//     checks trust most (OwnChoice) — what CP-3DMA gives a receiver it does not correct.
-//  4. Helpers (FindHelper): where a receiver whose class lets it help stands, and with which
+//  3. Helpers (FindHelper): where a receiver whose class lets it help stands, and with which
 //     satellites (HelperPosition).
+//  4. The receiver's own answer (ChooseOwn): of the positions it has on its own (SDM,
+//     sdm-ne-wls, WLS-FDE), the one the helpers' single differences and the city support best
+//     (OwnChoice) — what CP-3DMA gives a receiver it does not correct.
 //  5. CP-3DMA (SolveCp3dma): every bad receiver b corrected from the helpers, by one of two
 //     paths (Cp3dmaPath):
 //      - kDdBaseline, the paper's: r_b = r_SDM,h + Δr_DD,h→b, each good helper at its SDM
@@ -22,8 +23,9 @@
 //      - kSdShadowMatching (default): shadow matching of the bad receiver on its single
 //        differences against the helpers, checked against each other and made into one virtual
 //        reference (dd_shadow_matching.h).
-//     Then the guard (CorrectionCheck): a correction is applied only when the receiver's
-//     own position is inconsistent with the helpers' measurements; otherwise it keeps its own.
+//     Then the guard (CorrectionCheck): a correction is applied only when the helpers'
+//     single differences support it better than the receiver's own answer, by a margin that
+//     shrinks as the map predicts the receiver worse; otherwise it keeps its own answer.
 //  6. CP-DD2CC (SolveCpDd2cc), the paper's baseline without the 3D map: no classes; every
 //     receiver's position is the weighted mean of its own WLS-FDE fix and r_wls,h + Δr_DD,h→b
 //     for every other receiver h, each weighted by the inverse of its horizontal variance (the
@@ -335,7 +337,7 @@ struct CollabSolution {
   CorrectionCheck check;
 };
 
-// Where a helper stands and which of its satellites enter (stage 4).
+// Where a helper stands and which of its satellites enter (stage 3).
 struct HelperPosition {
   Eigen::Vector3d pos_ecef = Eigen::Vector3d::Zero();
   std::set<gnss::SatId> satellites;
@@ -372,7 +374,7 @@ struct ReceiverEpochResult {
   std::optional<gnss::SppSolution> helper_fix;
   int helper_fix_exclusions = 0;  // satellites its FDE or the repair left out (or, from an
                                   // fgo fix, those beyond fgo_helper_max_residual_sigma)
-  // Where it helps from (stage 4), in the path's way: nullopt when it does not help.
+  // Where it helps from (stage 3), in the path's way: nullopt when it does not help.
   std::optional<HelperPosition> helper;
 
   // The receiver's factor graph at this epoch (CollabOptions::SolvesFactorGraph): .fgo the
@@ -433,8 +435,8 @@ class CollaborativeSolver {
                                               const gnss::NavData& nav);
 
   // The stages of SolveEpoch, in its order (the header's comment); SolveEpoch is
-  //   for each receiver: SolveLayerOne, Classify, ChooseOwn, FindHelper;
-  //   for each receiver: cp_3dma = SolveCp3dma, cp_dd2cc = SolveCpDd2cc.
+  //   for each receiver: SolveLayerOne, Classify; then for each: FindHelper; then for each:
+  //   ChooseOwn; then for each: cp_3dma = SolveCp3dma, cp_dd2cc = SolveCpDd2cc.
   // Stage 1 (keeps the receiver's last fix and feeds its factor graph).
   ReceiverEpochResult SolveLayerOne(const ReceiverEpochInput& in, const gnss::NavData& nav);
   // Stage 2: predicted, predicted_class and predicted_error_m from layer one's position.
@@ -444,10 +446,14 @@ class CollaborativeSolver {
   void FindHelper(const ReceiverEpochInput& in,
                   const gnss::NavData& nav,
                   ReceiverEpochResult& r);
-  // Stage 4: own_choice and own_pos_ecef of receiver b (stages 1-3 done for every receiver);
-  // r is epoch.results[b].
-  void ChooseOwn(const EpochView& epoch, std::size_t b, const gnss::NavData& nav,
-                 ReceiverEpochResult& r);
+  // Stage 4: the own answer of receiver b (stages 1-3 done for every receiver), which
+  // SolveEpoch stores as its own_choice, own_pos_ecef and own_cost.
+  struct OwnAnswer {
+    OwnChoice choice = OwnChoice::kLayerOne;
+    std::optional<Eigen::Vector3d> pos_ecef;
+    std::array<double, 3> cost;
+  };
+  OwnAnswer ChooseOwn(const EpochView& epoch, std::size_t b, const gnss::NavData& nav);
   // Stage 5: CP-3DMA of receiver `b` of the epoch, whose stages 1-4 are done for every
   // receiver (keeps a static receiver's match costs).
   CollabSolution SolveCp3dma(const EpochView& epoch, std::size_t b, const gnss::NavData& nav);
