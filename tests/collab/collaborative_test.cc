@@ -216,7 +216,9 @@ TEST(Collaborative, FiveReceiversClassesAndEveryMethodReported) {
       good_errors.Add(r.cp_3dma.pos_ecef, f.truth_ecef[i]);
       if (std::isnan(r.own_cost[0])) continue;  // no helper: no costs
       for (const std::size_t other : {0u, 1u, 2u}) {
-        if (!std::isnan(r.own_cost[other])) EXPECT_LE(r.own_cost[k], r.own_cost[other]) << r.id;
+        if (!std::isnan(r.own_cost[other])) {
+          EXPECT_LE(r.own_cost[k], r.own_cost[other]) << r.id;
+        }
       }
     }
   }

@@ -122,7 +122,9 @@ TEST_F(DdShadowMatchClosedForm, NoiseFreeSingleDifferencesPutTheRoverOnItsTruePo
   EXPECT_NEAR((m.pos_enu - rover_truth_enu_).norm(), 0.0, 1e-9);
   EXPECT_NEAR((m.pos_ecef - rover_.rx_pos_ecef).norm(), 0.0, 1e-6);
   for (std::size_t k = 0; k < candidates_.size(); ++k) {
-    if (k != truth_index_) EXPECT_GT(m.candidate_cost[k], 0.01) << k;
+    if (k != truth_index_) {
+      EXPECT_GT(m.candidate_cost[k], 0.01) << k;
+    }
   }
 }
 
@@ -179,7 +181,9 @@ TEST_F(DdShadowMatchClosedForm, APredictedNlosSatelliteCostsTheNlosCostUnlessIts
   }
   ASSERT_TRUE(blocked.IsBlocked(s.azel));
   for (const aiding::ObservedSatellite& y : satellites_) {
-    if (y.sat != s.sat) ASSERT_FALSE(blocked.IsBlocked(y.azel)) << y.sat.ToString();
+    if (y.sat != s.sat) {
+      ASSERT_FALSE(blocked.IsBlocked(y.azel)) << y.sat.ToString();
+    }
   }
   candidates_[truth_index_].skymask = &blocked;
   // A reflection delays it by 25 m: a positive residual, the fixed NLOS cost.
