@@ -9,6 +9,7 @@
 #include "canyon/collab/dd_shadow_matching.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <set>
@@ -35,9 +36,10 @@ class DdShadowMatchClosedForm : public ::testing::Test {
     sim::SyntheticNavOptions o;
     o.toe = t0_;
     o.end = t0_ + 3600.0;
-    sim::AddWalkerEphemerides(sim::GpsNominalPattern(), o, nav_);
-    sim::AddWalkerEphemerides(sim::GalileoNominalPattern(), o, nav_);
-    nav_.gps_klobuchar = sim::TypicalKlobuchar();
+    std::array<bool, gnss::kNumConstellations> systems{};
+    systems[gnss::Index(gnss::Constellation::kGps)] = true;
+    systems[gnss::Index(gnss::Constellation::kGalileo)] = true;
+    nav_ = sim::SynthesizeNavData(systems, o);
     // The rover on a lattice point 30 m east, 20 m north of it, the
     // helper 40 m west of the rover, each with its own clock.
     rover_truth_enu_ = Eigen::Vector3d(30.0, 20.0, 1.5);

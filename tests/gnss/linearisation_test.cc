@@ -5,6 +5,7 @@
 #include "canyon/gnss/linearisation.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -29,10 +30,11 @@ class Linearisation : public ::testing::Test {
     sim::SyntheticNavOptions o;
     o.toe = t_;
     o.end = t_ + 3600.0;
-    sim::AddWalkerEphemerides(sim::GpsNominalPattern(), o, nav_);
-    sim::AddWalkerEphemerides(sim::GalileoNominalPattern(), o, nav_);
-    sim::AddGlonassEphemerides(o, nav_);
-    nav_.gps_klobuchar = sim::TypicalKlobuchar();
+    std::array<bool, kNumConstellations> systems{};
+    systems[Index(Constellation::kGps)] = true;
+    systems[Index(Constellation::kGalileo)] = true;
+    systems[Index(Constellation::kGlonass)] = true;
+    nav_ = sim::SynthesizeNavData(systems, o);
     base_.id = "base";
     base_.rx_pos_ecef = EcefFromGeodetic({22.2983 * kDegToRad, 114.1796 * kDegToRad, 12.0});
     base_.clock = {1.0e-4, 5.0e-9};
