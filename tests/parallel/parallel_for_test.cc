@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <set>
 #include <stdexcept>
@@ -52,19 +53,27 @@ TEST(ParallelFor, OneThreadRunsInIndexOrderOnTheCallingThread) {
   EXPECT_FALSE(elsewhere);
 }
 
-// Slow calls, so that every thread of the arena gets some: the calling thread works, and with
-// two threads on a machine that has two, two threads do.
+// The calling thread works, and with two threads on a machine that has two, two threads do.
+// The calls wait (up to 10 s, once) until a second thread has entered the loop, so the test does
+// not depend on a worker being scheduled within some time on a loaded machine: only a loop
+// that never runs a body on a second thread fails it.
 TEST(ParallelFor, TheCallingThreadWorksAndTwoThreadsAreTwo) {
   std::mutex m;
+  std::condition_variable entered;
   std::set<std::thread::id> ids;
+  const bool two = Hardware() >= 2;
+  bool gave_up = false;  // one wait in vain is enough: a serial loop fails in 10 s, not 400
   ParallelFor(40, 2, [&](std::size_t) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    std::lock_guard<std::mutex> lock(m);
+    std::unique_lock<std::mutex> lock(m);
     ids.insert(std::this_thread::get_id());
+    entered.notify_all();
+    if (two && !gave_up) {
+      gave_up = !entered.wait_for(lock, std::chrono::seconds(10), [&] { return ids.size() >= 2; });
+    }
   });
   EXPECT_TRUE(ids.count(std::this_thread::get_id()));
   EXPECT_LE(ids.size(), 2u);
-  if (Hardware() >= 2) {
+  if (two) {
     EXPECT_EQ(ids.size(), 2u);
   }
 }
